@@ -93,6 +93,10 @@ pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_can
     assert!(candidates.len() < u16::MAX as usize, "too many candidate sites");
     scratch.normals.clear();
     scratch.normals.extend(candidates.iter().map(|&t| (sd - sites[t as usize]).normalized()));
+    // The candidates' own directions, contiguous, for the per-pixel comparison.
+    scratch.cand_dirs.clear();
+    scratch.cand_dirs.extend(candidates.iter().map(|&t| sites[t as usize]));
+    let tables = field.latlong_tables();
     scratch.touched.clear();
     scratch.touched.resize(candidates.len(), false);
     scratch.stack.clear();
@@ -172,19 +176,43 @@ pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_can
         if node.child_count == 0 {
             // Straddling leaf: exactly the oracle's per-pixel test.
             let list = &scratch.lists[new_start as usize..];
+            let dirs = &scratch.cand_dirs;
             let norm = field.norm();
-            field.for_each_pixel(node, |d, w, rgb| {
-                let ds = d.dot(sd);
-                for &j in list {
-                    let t = candidates[j as usize];
-                    let dt = d.dot(sites[t as usize]);
-                    if dt > ds || (dt == ds && t < s) {
-                        return;
+            let mine = |d: Vec3, ds: f64| {
+                list.iter().all(|&j| {
+                    let dt = d.dot(dirs[j as usize]);
+                    !(dt > ds || (dt == ds && candidates[j as usize] < s))
+                })
+            };
+            match tables {
+                // Lat-long: the pyramid's own pixel directions, in a loop the compiler can
+                // see through (bit-identical to `PixelField::for_each_pixel`).
+                Some(t) => {
+                    let map = field.map();
+                    let (w, rot) = (map.width(), &map.world_from_env);
+                    let identity = rot.is_identity();
+                    for y in node.y0 as usize..node.y1 as usize {
+                        let (st, ct, sr) = (t.sin_theta[y], t.cos_theta[y], t.row_sr[y]);
+                        let row = &map.image.data[y * w..(y + 1) * w];
+                        for x in node.x0 as usize..node.x1 as usize {
+                            let d = Vec3::new(t.sin_phi[x] * st, ct, -t.cos_phi[x] * st);
+                            let d = if identity { d } else { rot.apply(d) };
+                            let ds = d.dot(sd);
+                            if mine(d, ds) {
+                                radius_cos = radius_cos.min(ds);
+                                out.add_pixel(d, sr, row[x], norm);
+                            }
+                        }
                     }
                 }
-                radius_cos = radius_cos.min(ds);
-                out.add_pixel(d, w, rgb, norm);
-            });
+                None => field.for_each_pixel(node, |d, w, rgb| {
+                    let ds = d.dot(sd);
+                    if mine(d, ds) {
+                        radius_cos = radius_cos.min(ds);
+                        out.add_pixel(d, w, rgb, norm);
+                    }
+                }),
+            }
             continue;
         }
         for k in 0..node.child_count as u32 {

@@ -187,6 +187,14 @@ impl<'a> PixelField<'a> {
         self.norm
     }
 
+    /// The per-row and per-column trigonometry of a lat-long map (`None` for other projections).
+    pub(crate) fn latlong_tables(&self) -> Option<&LatLongTables> {
+        match &self.geometry {
+            Geometry::LatLong(t) => Some(t),
+            Geometry::General { .. } => None,
+        }
+    }
+
     /// Canonical direction of pixel `(x, y)`'s centre as the builder uses it (bit-identical
     /// to [`EnvMap::pixel_direction`] for lat-long maps), or `None` off the sphere.
     #[inline]
@@ -285,15 +293,44 @@ impl<'a> PixelField<'a> {
         nodes.par_iter_mut().zip(moments.par_iter_mut()).filter(|(n, _)| n.child_count == 0).for_each(|(n, m)| {
             let mut sum = Vec3::ZERO;
             let mut count = 0usize;
-            self.for_each_pixel_in(n.x0, n.y0, n.x1, n.y1, |d, w, rgb| {
-                m.add_pixel(d, w, rgb, norm);
+            let mut add = |d: Vec3, sr: f64, rgb: [f32; 3]| {
+                m.add_pixel(d, sr, rgb, norm);
                 sum += d;
                 count += 1;
-            });
+            };
+            match &self.geometry {
+                // Lat-long: the same directions as `for_each_pixel_in`, in a plain loop.
+                Geometry::LatLong(t) => {
+                    let rot = &self.map.world_from_env;
+                    let identity = rot.is_identity();
+                    let data = &self.map.image.data;
+                    for y in n.y0 as usize..n.y1 as usize {
+                        let (st, ct, sr) = (t.sin_theta[y], t.cos_theta[y], t.row_sr[y]);
+                        let row = &data[y * w as usize..(y + 1) * w as usize];
+                        for x in n.x0 as usize..n.x1 as usize {
+                            let d = Vec3::new(t.sin_phi[x] * st, ct, -t.cos_phi[x] * st);
+                            add(if identity { d } else { rot.apply(d) }, sr, row[x]);
+                        }
+                    }
+                }
+                Geometry::General { .. } => self.for_each_pixel_in(n.x0, n.y0, n.x1, n.y1, add),
+            }
             if count > 0 {
                 let c = sum.try_normalized().unwrap_or(Vec3::Y);
                 let mut min_dot = 1.0f64;
-                self.for_each_pixel_in(n.x0, n.y0, n.x1, n.y1, |d, _, _| min_dot = min_dot.min(d.dot(c)));
+                let small = 8 * (n.x1 - n.x0) <= w && 8 * (n.y1 - n.y0) <= h;
+                if let (Geometry::LatLong(_), true) = (&self.geometry, small) {
+                    // The pixel centres of a lat-long rectangle lie between two meridians and
+                    // two parallels. From a point inside, the angle along a parallel grows with
+                    // |φ − φc| and along a meridian is unimodal, so over the rectangle (spanning
+                    // less than an eighth of the map each way) it is largest at a corner.
+                    for (x, y) in [(n.x0, n.y0), (n.x1 - 1, n.y0), (n.x0, n.y1 - 1), (n.x1 - 1, n.y1 - 1)] {
+                        let d = self.direction(x as usize, y as usize).expect("lat-long pixels are on the sphere");
+                        min_dot = min_dot.min(d.dot(c));
+                    }
+                } else {
+                    self.for_each_pixel_in(n.x0, n.y0, n.x1, n.y1, |d, _, _| min_dot = min_dot.min(d.dot(c)));
+                }
                 set_cap(n, c, min_dot.clamp(-1.0, 1.0).acos());
                 n.valid = true;
             }
@@ -344,5 +381,49 @@ fn set_cap(n: &mut Node, center: Vec3, r: f64) {
         let (s, c) = r.sin_cos();
         n.cos_r = c;
         n.sin_r = s;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::image::RgbImage;
+    use crate::sphere::{UpAxis, WorldFromEnv};
+
+    /// Every node's cap holds every pixel centre of its rectangle, and its moments are the
+    /// sums of its pixels — on lat-long maps (whose leaf caps come from the rectangle's
+    /// corners) with and without a rotation, at sizes where leaves are small and large
+    /// against the map, and on a non-lat-long projection.
+    #[test]
+    fn caps_contain_their_pixels_and_moments_sum_them() {
+        let cases = [
+            (Projection::LatLong, 64, 32, WorldFromEnv::default()),
+            (Projection::LatLong, 96, 48, WorldFromEnv::new(UpAxis::Z, 37.0)),
+            (Projection::LatLong, 16, 8, WorldFromEnv::default()),
+            (Projection::LatLong, 8, 4, WorldFromEnv::new(UpAxis::Y, 200.0)),
+            (Projection::Angular, 32, 32, WorldFromEnv::default()),
+        ];
+        for (projection, w, h, rot) in cases {
+            let data = (0..w * h).map(|i| [((i * 7919) % 13) as f32, ((i * 104_729) % 5) as f32 * 0.5, 1.0]).collect();
+            let mut map = EnvMap::new(RgbImage::from_data(w, h, data), projection);
+            map.world_from_env = rot;
+            let field = PixelField::new(&map, Norm::Luminance);
+            let mut checked = 0;
+            for (node, m) in field.nodes.iter().zip(&field.moments) {
+                let mut mass = 0.0;
+                let mut pixels = 0;
+                field.for_each_pixel(node, |d, sr, rgb| {
+                    assert!(node.valid);
+                    assert!(d.dot(node.center) >= node.cos_r - 1e-15, "{projection:?} {w}x{h}: pixel outside its node's cap");
+                    mass += sr * Norm::Luminance.of_f32(rgb);
+                    pixels += 1;
+                });
+                if pixels > 0 {
+                    assert!((m.mass - mass).abs() <= 1e-12 * mass.max(1e-300), "{} vs {}", m.mass, mass);
+                    checked += 1;
+                }
+            }
+            assert!(checked >= 3, "{checked} nodes");
+        }
     }
 }
