@@ -5,7 +5,7 @@
 
 use crate::common::{load_embedded, loglog_slope, time_build, upsampled_with_sun, write_text, MapOptions};
 use clap::Args;
-use envquad::build::{build, BuildParams, Method, Steering};
+use envquad::build::{build, BuildParams, Method, Schedule, Steering};
 use envquad::envmap::EnvMap;
 use envquad::Result;
 use std::path::PathBuf;
@@ -65,11 +65,14 @@ pub fn run(a: BenchArgs) -> Result<()> {
     println!("| map | case | seconds (median of {}) | max weight ratio | max decentration ° | θ_T ° | cell evaluations |", a.repeat);
     println!("|---|---|---|---|---|---|---|");
     let coarse = Steering::Coarse;
-    let cases: [(&str, BuildParams); 6] = [
+    let scaled = Schedule::Scaled;
+    let cases: [(&str, BuildParams); 8] = [
         ("incremental N=256", BuildParams { n: 256, ..Default::default() }),
         ("incremental N=256, --steering coarse", BuildParams { n: 256, steering: coarse, ..Default::default() }),
+        ("incremental N=256, --schedule scaled", BuildParams { n: 256, schedule: scaled, ..Default::default() }),
         ("incremental N=3000", BuildParams { n: 3000, ..Default::default() }),
         ("incremental N=3000, --steering coarse", BuildParams { n: 3000, steering: coarse, ..Default::default() }),
+        ("incremental N=3000, --schedule scaled", BuildParams { n: 3000, schedule: scaled, ..Default::default() }),
         ("interleaved M=16 N=32", BuildParams { method: Method::Interleaved, n: 32, m: 16, ..Default::default() }),
         ("interleaved M=16 N=32, --steering coarse", BuildParams { method: Method::Interleaved, n: 32, m: 16, steering: coarse, ..Default::default() }),
     ];

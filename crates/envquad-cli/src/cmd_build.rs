@@ -2,7 +2,7 @@
 
 use crate::common::{load_map, show_progress, write_text, MapOptions};
 use clap::Args;
-use envquad::build::{build, BuildParams, HistoryRow, Method, Norm, Progress, Steering};
+use envquad::build::{build, BuildParams, HistoryRow, Method, Norm, Progress, Schedule, Steering};
 use envquad::Result;
 use std::path::PathBuf;
 
@@ -49,6 +49,12 @@ pub struct BuildArgs {
     /// instead of 1e-6). The final weights are exact either way.
     #[arg(long, default_value = "auto", value_parser = ["auto", "exact", "coarse"])]
     pub steering: String,
+    /// Tolerance of the relaxation after inserting the n-th of N directions: fixed (θ_T after
+    /// every insertion, the paper read literally) or scaled (θ_T·√(N/n), the final rule's
+    /// tolerance relative to the cell size: 1.6–3.4× faster at N = 3000, but a rotated map
+    /// no longer gives exactly the rotated rule). The final rule meets θ_T either way.
+    #[arg(long, default_value = "fixed", value_parser = ["fixed", "scaled"])]
+    pub schedule: String,
     /// Write per-n (per-round for interleaved) max weight and max decentration as CSV.
     #[arg(long)]
     pub history: Option<PathBuf>,
@@ -79,6 +85,7 @@ pub fn run(a: BuildArgs) -> Result<()> {
         norm: Norm::parse(&a.norm).unwrap_or_default(),
         threads: a.threads,
         steering: Steering::parse(&a.steering).unwrap_or_default(),
+        schedule: Schedule::parse(&a.schedule).unwrap_or_default(),
     };
     let map = load_map(a.map.as_deref(), &a.map_opts)?;
     let bar = show_progress(a.quiet).then(|| {

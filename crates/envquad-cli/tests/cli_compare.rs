@@ -135,3 +135,22 @@ fn steering_is_chosen_and_recorded() {
     let o = envquad(&["build", MAP, "-n", "12", "--steering", "sloppy", "-o", rule.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn schedule_is_chosen_and_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let rule = dir.path().join("r.json");
+    for (flag, want) in [(None, "fixed"), (Some("scaled"), "scaled"), (Some("fixed"), "fixed")] {
+        let mut args = vec!["build", MAP, "-n", "40", "-o", rule.to_str().unwrap(), "-q"];
+        if let Some(f) = flag {
+            args.extend(["--schedule", f]);
+        }
+        ok(&envquad(&args));
+        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&rule).unwrap()).unwrap();
+        assert_eq!(v["method"]["schedule"], want);
+        assert_eq!(v["stats"]["converged"], true);
+        assert!(v["stats"]["max_decentration_deg"].as_f64().unwrap() <= v["method"]["threshold_deg"].as_f64().unwrap() * (1.0 + 1e-9));
+    }
+    let o = envquad(&["build", MAP, "-n", "12", "--schedule", "loose", "-o", rule.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+}

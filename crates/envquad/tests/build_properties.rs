@@ -217,3 +217,23 @@ fn bad_parameters_and_maps_give_clear_errors() {
     let e = build(&map, &BuildParams { method: Method::Interleaved, m: 0, ..Default::default() }, None).unwrap_err();
     assert!(e.to_string().contains("M must be at least 1"), "{e}");
 }
+
+#[test]
+fn scaled_schedule_meets_theta_t_with_fewer_cell_evaluations() {
+    // The scaled schedule relaxes after the n-th insertion only to θ_T·√(N/n); the final
+    // global pass still brings every decentration to θ_T, with fewer cell evaluations.
+    let Some(map) = common::load_hdri("rooitou_park_1k.hdr") else { return };
+    let fixed = BuildParams { n: 128, ..Default::default() };
+    let scaled = BuildParams { schedule: envquad::build::Schedule::Scaled, ..fixed.clone() };
+    let (a, b) = (build(&map, &fixed, None).unwrap(), build(&map, &scaled, None).unwrap());
+    let evals = |o: &envquad::build::BuildOutput| o.rules.stats["cell_evaluations"].as_u64().unwrap();
+    eprintln!("cell evaluations: fixed {}, scaled {}", evals(&a), evals(&b));
+    assert!(evals(&b) < evals(&a), "scaled {} vs fixed {}", evals(&b), evals(&a));
+    assert_eq!(b.rules.stats["converged"], true);
+    assert!(b.rules.stats["max_decentration_deg"].as_f64().unwrap() <= fixed.threshold_rad().to_degrees() * (1.0 + 1e-9));
+    assert!(b.rules.stats["max_weight_ratio"].as_f64().unwrap() < 3.0);
+    assert_eq!(b.rules.method["schedule"], "scaled");
+    assert_eq!(a.rules.method["schedule"], "fixed");
+    let sum: f64 = b.rules.rules[0].lights.iter().map(|l| l.weight_rgb[1]).sum();
+    assert!((sum - map.total_rgb()[1]).abs() <= 1e-9 * sum);
+}

@@ -12,8 +12,10 @@
 //! shared maps this lowered the worst max-weight ratio for N ≤ 512 from 2.25 to 1.13
 //! (rooitou_park), 2.14 to 1.75 (st_fagans_interior) and 2.06 to 1.45 (studio_small_03).
 //! Lloyd relaxation then runs locally, on the cells whose shape the insertion changed and
-//! their neighbours, until none is decentred by more than θ_T (the paper's steps 2–4
-//! restricted to where anything moves).
+//! their neighbours, until none is decentred by more than the tolerance for n
+//! ([`super::Schedule`]: θ_T by default; optionally θ_T·√(N/n), the same tolerance relative
+//! to the cell size as the final rule's) — the paper's steps 2–4 restricted to where
+//! anything moves.
 //!
 //! **Unsplittable cells** (not treated in the paper): a cell whose mass sits in one pixel —
 //! a sun a few pixels wide — cannot be split any further; inserting beside it forever would
@@ -130,7 +132,8 @@ pub(crate) fn relax_incremental<'f, 'm>(
         r.relocate(i, old_dir);
         let j = r.push_near(new_dir, i);
         r.over_relaxation = super::LOCAL_OVER_RELAXATION;
-        let rounds = r.relax_local(&[i, j], theta, p.max_iterations);
+        let theta_n = p.schedule.threshold_at(theta, r.len(), p.n);
+        let rounds = r.relax_local(&[i, j], theta_n, p.max_iterations);
         r.over_relaxation = 1.0;
         local_rounds += rounds;
         let mw = max_weight(&r);

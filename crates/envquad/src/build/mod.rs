@@ -110,6 +110,55 @@ pub struct BuildParams {
     /// How the incremental scheme's intermediate Lloyd steps integrate cells ([`Steering`];
     /// final weights and the convergence test are exact either way).
     pub steering: Steering,
+    /// The tolerance the incremental scheme relaxes to after each insertion ([`Schedule`];
+    /// the final rule meets θ_T either way).
+    pub schedule: Schedule,
+}
+
+/// The tolerance of the local Lloyd rounds after the incremental scheme's insertion of its
+/// `n`-th of `N` directions (and of an interleaved rule's initial rule). The final pass
+/// relaxes every cell globally until its decentration is ≤ θ_T whatever is chosen, so the
+/// rule meets θ_T either way; the schedule decides how much work goes into the intermediate
+/// rules, which later insertions disturb again.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Schedule {
+    /// `θ_T` after every insertion: the paper's algorithm read literally (its step 4 uses one
+    /// threshold for every n).
+    #[default]
+    Fixed,
+    /// `θ_T · √(N/n)`: each intermediate rule is relaxed to the tolerance *relative to its
+    /// own cell size* that the final rule gets (with the default θ_T, a tenth of the radius
+    /// of a cap of area 4π/n, the paper's criterion at every n). On the shared 1024×512 maps
+    /// 1.6–3.4× fewer cell evaluations at N = 3000, final max-weight ratios within −0.3…+0.6
+    /// of [`Schedule::Fixed`]'s and below the bound of 3 (docs/PERFORMANCE.md). Not
+    /// the default: a map rotated by 90° about +Y then gives another, equally converged rule
+    /// (venice_sunset, N = 24…100: directions up to 33° apart, where the fixed schedule gives
+    /// the rotated rule to 2e-8 rad). The local rounds revisit the neighbours the pyramid
+    /// traversal reports, which depend on the pyramid's top levels, which a rotation does not
+    /// map onto themselves; with θ_T the cells left out are converged anyway, with the looser
+    /// tolerance some move in one run and not in the other.
+    Scaled,
+}
+
+impl Schedule {
+    /// Name for the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Schedule::Scaled => "scaled",
+            Schedule::Fixed => "fixed",
+        }
+    }
+    /// Parses [`Schedule::name`].
+    pub fn parse(s: &str) -> Option<Schedule> {
+        [Schedule::Scaled, Schedule::Fixed].into_iter().find(|m| m.name() == s)
+    }
+    /// The tolerance after inserting the `n`-th of `target` directions, for the final θ_T `theta_t`.
+    pub fn threshold_at(self, theta_t: f64, n: usize, target: usize) -> f64 {
+        match self {
+            Schedule::Scaled => theta_t * (target.max(1) as f64 / n.max(1) as f64).sqrt().max(1.0),
+            Schedule::Fixed => theta_t,
+        }
+    }
 }
 
 /// How the Lloyd steps *between* insertions of the incremental scheme (and of an
@@ -190,6 +239,7 @@ impl Default for BuildParams {
             norm: Norm::Luminance,
             threads: None,
             steering: Steering::Auto,
+            schedule: Schedule::Fixed,
         }
     }
 }
@@ -307,4 +357,23 @@ pub(crate) fn check_counts(map: &EnvMap, p: &BuildParams, total_mass: f64, lit_p
         return Err(Error::invalid_input(ctx(), format!("N = {} is larger than the number of lit pixels ({}); every light needs at least one", p.n, lit_pixels)));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn schedule_thresholds() {
+        let t = 0.01;
+        assert_eq!(Schedule::Fixed.threshold_at(t, 7, 100), t);
+        assert!((Schedule::Scaled.threshold_at(t, 25, 100) - 2.0 * t).abs() < 1e-15);
+        assert_eq!(Schedule::Scaled.threshold_at(t, 100, 100), t);
+        // Never below θ_T, also past the target (the final pass).
+        assert_eq!(Schedule::Scaled.threshold_at(t, 120, 100), t);
+        for s in [Schedule::Fixed, Schedule::Scaled] {
+            assert_eq!(Schedule::parse(s.name()), Some(s));
+        }
+        assert_eq!(Schedule::parse("loose"), None);
+    }
 }

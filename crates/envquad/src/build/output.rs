@@ -72,6 +72,7 @@ pub(crate) fn method_of(p: &BuildParams) -> Map<String, Value> {
     m.insert("norm".into(), json!(p.norm.name()));
     if p.method != super::Method::Lloyd {
         m.insert("steering".into(), json!(p.steering.name()));
+        m.insert("schedule".into(), json!(p.schedule.name()));
     }
     if p.method == super::Method::Interleaved {
         m.insert("rounds".into(), json!(p.interleave_rounds));

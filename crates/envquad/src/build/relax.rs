@@ -128,7 +128,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
                 self.compute_one(i, s, c, k)
             })
         };
-        let results: Vec<(Cell, f64)> = if which.len() >= 8 { which.par_iter().map(|&i| one(i)).collect() } else { which.iter().map(|&i| one(i)).collect() };
+        let results: Vec<(Cell, f64)> = if which.len() >= 2 { which.par_iter().map(|&i| one(i)).collect() } else { which.iter().map(|&i| one(i)).collect() };
         self.cell_evals += which.len() as u64;
         for (&i, (cell, rho)) in which.iter().zip(results) {
             self.decentration[i] = centroid(&cell).map_or(0.0, |c| angle_between(self.sites[i], c));
