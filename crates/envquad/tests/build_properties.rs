@@ -104,11 +104,12 @@ fn rotating_the_map_rotates_the_rule() {
     rotated.world_from_env = WorldFromEnv::new(UpAxis::Y, 90.0);
     let b = build(&rotated, &p, None).unwrap();
     let rot = rotated.world_from_env;
-    // The same directions, rotated (their order may differ where a split's two halves swap).
-    for la in &a.rules.rules[0].lights {
+    // The same directions, rotated, in the same order (a split's old direction keeps the
+    // half nearer to it, so a rotation cannot swap the halves' indices).
+    assert_eq!(a.rules.rules[0].lights.len(), b.rules.rules[0].lights.len());
+    for (la, lb) in a.rules.rules[0].lights.iter().zip(&b.rules.rules[0].lights) {
         let expect = rot.apply(la.direction);
-        let lb = b.rules.rules[0].lights.iter().min_by(|x, y| angle_between(expect, x.direction).total_cmp(&angle_between(expect, y.direction))).unwrap();
-        assert!(angle_between(expect, lb.direction) < 1e-6, "{:?} rotated is {:?}, nearest {:?}", la.direction, expect, lb.direction);
+        assert!(angle_between(expect, lb.direction) < 1e-6, "{:?} rotated is {:?}, got {:?}", la.direction, expect, lb.direction);
         assert!((la.weight_rgb[0] - lb.weight_rgb[0]).abs() <= 1e-6 * la.weight_rgb[0]);
     }
 }

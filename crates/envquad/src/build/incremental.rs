@@ -4,9 +4,10 @@
 //!
 //! **"Next to"** is made precise as a split of the heaviest cell along its principal axis:
 //! with `c` the cell's centroid and `σ², e` the largest eigenvalue and eigenvector of the
-//! cell's covariance in the tangent plane at `c`, the old direction moves to `exp_c(−0.8 σ e)`
-//! and the new one is placed at `exp_c(+0.8 σ e)` (0.8σ is where the centroids of the two
-//! halves of a Gaussian lie). Centroid and covariance are weighted by mass × radiance,
+//! cell's covariance in the tangent plane at `c`, the two directions are `exp_c(±0.8 σ e)`
+//! (0.8σ is where the centroids of the two halves of a Gaussian lie); the old direction moves
+//! to the one nearer to it and the new one takes the other (so the sign of `e`, which a
+//! rotation of the map may flip, never swaps the two indices). Centroid and covariance are weighted by mass × radiance,
 //! `w‖L‖²`, rather than by mass: for a uniform cell that is the same, but for a sun inside a
 //! large sky cell it places both directions on the sun instead of in the sky around it. On the
 //! shared maps this lowered the worst max-weight ratio for N ≤ 512 from 2.25 to 1.13
@@ -79,7 +80,15 @@ pub(crate) fn split_directions(cell: &Cell, site: Vec3) -> (Vec3, Vec3) {
     // Never less than a tiny offset, so that the two directions differ.
     let sigma = lambda.max(0.0).sqrt().max(1e-6);
     let step = e * (0.8 * sigma);
-    (exp_map(c, -step), exp_map(c, step))
+    let (a, b) = (exp_map(c, -step), exp_map(c, step));
+    // The old direction keeps the half nearer to it. The sign of `e` is arbitrary (a rotated
+    // map can flip it); nearness is not, so the same direction keeps the same index, and with
+    // it its search radius, whatever the map's orientation.
+    if a.dot(site) >= b.dot(site) {
+        (a, b)
+    } else {
+        (b, a)
+    }
 }
 
 fn splittable(cell: &Cell) -> bool {
