@@ -195,7 +195,7 @@ pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_can
                         let (st, ct, sr) = (t.sin_theta[y], t.cos_theta[y], t.row_sr[y]);
                         let row = &map.image.data[y * w..(y + 1) * w];
                         for x in node.x0 as usize..node.x1 as usize {
-                            let d = Vec3::new(t.sin_phi[x] * st, ct, -t.cos_phi[x] * st);
+                            let d = t.direction_in_row(x, st, ct);
                             let d = if identity { d } else { rot.apply(d) };
                             let ds = d.dot(sd);
                             if mine(d, ds) {

@@ -39,7 +39,13 @@ impl LatLongTables {
     /// Map-frame direction of pixel `(x, y)`'s centre.
     #[inline]
     pub fn direction(&self, x: usize, y: usize) -> Vec3 {
-        let st = self.sin_theta[y];
-        Vec3::new(self.sin_phi[x] * st, self.cos_theta[y], -self.cos_phi[x] * st)
+        self.direction_in_row(x, self.sin_theta[y], self.cos_theta[y])
+    }
+
+    /// Map-frame direction of the centre of pixel `x` of the row whose `(sin θ, cos θ)` is
+    /// `(st, ct)`: the one formula every pixel loop uses (README "Conventions").
+    #[inline]
+    pub fn direction_in_row(&self, x: usize, st: f64, ct: f64) -> Vec3 {
+        Vec3::new(self.sin_phi[x] * st, ct, -self.cos_phi[x] * st)
     }
 }

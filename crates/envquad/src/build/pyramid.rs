@@ -230,14 +230,14 @@ impl<'a> PixelField<'a> {
         let w = self.map.width();
         let data = &self.map.image.data;
         match &self.geometry {
-            Geometry::LatLong(LatLongTables { sin_theta, cos_theta, sin_phi, cos_phi, row_sr }) => {
+            Geometry::LatLong(t) => {
                 let rot = &self.map.world_from_env;
                 let identity = rot.is_identity();
                 for y in node.1 as usize..node.3 as usize {
-                    let (st, ct, sr) = (sin_theta[y], cos_theta[y], row_sr[y]);
+                    let (st, ct, sr) = (t.sin_theta[y], t.cos_theta[y], t.row_sr[y]);
                     let row = &data[y * w..(y + 1) * w];
                     for x in node.0 as usize..node.2 as usize {
-                        let d = Vec3::new(sin_phi[x] * st, ct, -cos_phi[x] * st);
+                        let d = t.direction_in_row(x, st, ct);
                         let d = if identity { d } else { rot.apply(d) };
                         f(d, sr, row[x]);
                     }
@@ -308,7 +308,7 @@ impl<'a> PixelField<'a> {
                         let (st, ct, sr) = (t.sin_theta[y], t.cos_theta[y], t.row_sr[y]);
                         let row = &data[y * w as usize..(y + 1) * w as usize];
                         for x in n.x0 as usize..n.x1 as usize {
-                            let d = Vec3::new(t.sin_phi[x] * st, ct, -t.cos_phi[x] * st);
+                            let d = t.direction_in_row(x, st, ct);
                             add(if identity { d } else { rot.apply(d) }, sr, row[x]);
                         }
                     }
