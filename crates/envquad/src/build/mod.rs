@@ -129,7 +129,7 @@ pub enum Schedule {
     /// `θ_T · √(N/n)`: each intermediate rule is relaxed to the tolerance *relative to its
     /// own cell size* that the final rule gets (with the default θ_T, a tenth of the radius
     /// of a cap of area 4π/n, the paper's criterion at every n). On the shared 1024×512 maps
-    /// 1.6–3.4× fewer cell evaluations at N = 3000, final max-weight ratios within −0.3…+0.6
+    /// 1.6–3.4× fewer cell evaluations at N = 3000, final max-weight ratios within −0.3…+0.3
     /// of [`Schedule::Fixed`]'s and below the bound of 3 (docs/PERFORMANCE.md). Not
     /// the default: a map rotated by 90° about +Y then gives another, equally converged rule
     /// (venice_sunset, N = 24…100: directions up to 33° apart, where the fixed schedule gives
