@@ -98,11 +98,16 @@ fn constant_map_gives_near_equal_weights() {
 #[test]
 fn rotating_the_map_rotates_the_rule() {
     let Some(map) = common::load_hdri("venice_sunset_1k.hdr") else { return };
-    let p = BuildParams { n: 24, ..Default::default() };
-    let a = build(&map, &p, None).unwrap();
+    for schedule in [envquad::build::Schedule::Fixed, envquad::build::Schedule::Scaled] {
+        rotated_rule_is_the_rule_rotated(&map, &BuildParams { n: 24, schedule, ..Default::default() });
+    }
+}
+
+fn rotated_rule_is_the_rule_rotated(map: &envquad::envmap::EnvMap, p: &BuildParams) {
+    let a = build(map, p, None).unwrap();
     let mut rotated = map.clone();
     rotated.world_from_env = WorldFromEnv::new(UpAxis::Y, 90.0);
-    let b = build(&rotated, &p, None).unwrap();
+    let b = build(&rotated, p, None).unwrap();
     let rot = rotated.world_from_env;
     // The same directions, rotated, in the same order (a split's old direction keeps the
     // half nearer to it, so a rotation cannot swap the halves' indices).
@@ -224,7 +229,7 @@ fn scaled_schedule_meets_theta_t_with_fewer_cell_evaluations() {
     // The scaled schedule relaxes after the n-th insertion only to θ_T·√(N/n); the final
     // global pass still brings every decentration to θ_T, with fewer cell evaluations.
     let Some(map) = common::load_hdri("rooitou_park_1k.hdr") else { return };
-    let fixed = BuildParams { n: 128, ..Default::default() };
+    let fixed = BuildParams { n: 128, schedule: envquad::build::Schedule::Fixed, ..Default::default() };
     let scaled = BuildParams { schedule: envquad::build::Schedule::Scaled, ..fixed.clone() };
     let (a, b) = (build(&map, &fixed, None).unwrap(), build(&map, &scaled, None).unwrap());
     let evals = |o: &envquad::build::BuildOutput| o.rules.stats["cell_evaluations"].as_u64().unwrap();

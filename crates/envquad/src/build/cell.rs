@@ -26,8 +26,10 @@ pub struct Cell {
     pub m: Moments,
     /// Lower bound of `cos` of the largest angle between the site and a pixel of its cell.
     pub radius_cos: f64,
-    /// Sites whose bisectors touched the traversal: a superset of the Voronoi neighbours
-    /// that matter for re-relaxation.
+    /// The cell's neighbours for re-relaxation, from geometry alone: the sites whose bisectors
+    /// bound its polygon (plus any passing within 1e-9 of a vertex), or every other site for
+    /// a cell beyond a hemisphere. Not from the traversal, whose nodes a rotated map does not
+    /// share, so that a rotated map relaxes the same cells.
     pub binding: Vec<u32>,
 }
 
@@ -37,7 +39,6 @@ pub(crate) struct Scratch {
     stack: Vec<(u32, u32, u32)>,
     lists: Vec<u16>,
     normals: Vec<Vec3>,
-    touched: Vec<bool>,
     planes: Vec<u32>,
     cand_dirs: Vec<Vec3>,
     poly: Polygon,
@@ -63,13 +64,19 @@ pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_can
     let mut bound: Option<(Vec3, f64, f64)> = None;
     let mut poly_radius_cos = None;
     scratch.planes.clear();
-    if let Some(h) = half_rho {
-        scratch.cand_dirs.clear();
-        scratch.cand_dirs.extend(all_candidates.iter().map(|&t| sites[t as usize]));
-        let Scratch { poly, poly_tmp, cand_dirs, planes, .. } = scratch;
-        if !clip_cell(sd, all_candidates, cand_dirs, h, poly, poly_tmp) {
-            return None;
-        }
+    // Without a search radius (all other sites are candidates) the polygon is still clipped,
+    // from a square just inside the hemisphere around the site: a cell that fits gets the same
+    // geometric planes, bound and radius as one found by a radius search, so the result does
+    // not depend on how the candidates were found.
+    let h = half_rho.unwrap_or(std::f64::consts::FRAC_PI_2 - 1e-3);
+    scratch.cand_dirs.clear();
+    scratch.cand_dirs.extend(all_candidates.iter().map(|&t| sites[t as usize]));
+    let closed = {
+        let Scratch { poly, poly_tmp, cand_dirs, .. } = scratch;
+        clip_cell(sd, all_candidates, cand_dirs, h, poly, poly_tmp)
+    };
+    if closed {
+        let Scratch { poly, cand_dirs, planes, .. } = scratch;
         for (k, &t) in all_candidates.iter().enumerate() {
             let edge = poly.edge_of.contains(&Some(t));
             let n = (sd - cand_dirs[k]).normalized();
@@ -83,10 +90,16 @@ pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_can
         }
         let c = c.try_normalized().unwrap_or(sd);
         let min_cos = poly.vertices.iter().map(|v| v.dot(c)).fold(1.0f64, f64::min).min(c.dot(sd));
-        let r = (min_cos.clamp(-1.0, 1.0).acos() + 1e-7).min(std::f64::consts::FRAC_PI_2);
-        bound = Some((c, r.cos(), r.sin()));
+        let r = min_cos.clamp(-1.0, 1.0).acos() + 1e-7;
+        // The node test below needs a cap within a hemisphere; a larger one prunes nothing.
+        if r < std::f64::consts::FRAC_PI_2 {
+            bound = Some((c, r.cos(), r.sin()));
+        }
         poly_radius_cos = Some(poly.vertices.iter().map(|v| v.dot(sd)).fold(1.0f64, f64::min));
+    } else if half_rho.is_some() {
+        return None;
     } else {
+        // Larger than the hemisphere's square: every other site bounds it.
         scratch.planes.extend_from_slice(all_candidates);
     }
     let candidates: &[u32] = &scratch.planes;
@@ -97,8 +110,6 @@ pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_can
     scratch.cand_dirs.clear();
     scratch.cand_dirs.extend(candidates.iter().map(|&t| sites[t as usize]));
     let tables = field.latlong_tables();
-    scratch.touched.clear();
-    scratch.touched.resize(candidates.len(), false);
     scratch.stack.clear();
     scratch.lists.clear();
     scratch.lists.extend(0..candidates.len() as u16);
@@ -130,13 +141,11 @@ pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_can
             // i.e. cos a < −sin r; wholly on s's side iff a + r < π/2, i.e. cos a > sin r.
             // Caps with r > π/2 are always undecided (cos_r < 0).
             if cos_r >= 0.0 && cos_a < -sin_r - EPS {
-                scratch.touched[j as usize] = true;
                 excluded = true;
                 break;
             }
             let inside = cos_r >= 0.0 && cos_a > sin_r + EPS;
             if !inside {
-                scratch.touched[j as usize] = true;
                 scratch.lists.push(j);
             }
         }
@@ -148,7 +157,7 @@ pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_can
         if new_len == 0 {
             // Wholly inside the cell.
             out.add(&field.moments[ni as usize]);
-            if half_rho.is_none() {
+            if poly_radius_cos.is_none() {
                 // Without a polygon, bound the cell's radius by the node's far edge.
                 let far = crate::sphere::angle_between(c, sd) + sin_r.atan2(cos_r);
                 radius_cos = radius_cos.min(if far >= std::f64::consts::PI { -1.0 } else { far.cos() });
@@ -219,7 +228,7 @@ pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_can
             scratch.stack.push((node.first_child + k, new_start, new_len));
         }
     }
-    let binding = candidates.iter().zip(&scratch.touched).filter(|(_, &t)| t).map(|(&i, _)| i).collect();
+    let binding = candidates.to_vec();
     // With a polygon, its vertices bound the cell's radius exactly.
     let radius_cos = poly_radius_cos.unwrap_or(radius_cos);
     Some(Cell { m: out, radius_cos, binding })

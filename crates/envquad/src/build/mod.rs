@@ -129,14 +129,11 @@ pub enum Schedule {
     /// `θ_T · √(N/n)`: each intermediate rule is relaxed to the tolerance *relative to its
     /// own cell size* that the final rule gets (with the default θ_T, a tenth of the radius
     /// of a cap of area 4π/n, the paper's criterion at every n). On the shared 1024×512 maps
-    /// 1.6–3.4× fewer cell evaluations at N = 3000, final max-weight ratios within −0.3…+0.3
-    /// of [`Schedule::Fixed`]'s and below the issue's bound of 3 (docs/PERFORMANCE.md). Not
-    /// the default: a map rotated by 90° about +Y then gives another, equally converged rule
-    /// (venice_sunset, N = 24…100: directions up to 33° apart, where the fixed schedule gives
-    /// the rotated rule to 2e-8 rad). The local rounds revisit the neighbours the pyramid
-    /// traversal reports, which depend on the pyramid's top levels, which a rotation does not
-    /// map onto themselves; with θ_T the cells left out are converged anyway, with the looser
-    /// tolerance some move in one run and not in the other.
+    /// 1.5–3× fewer cell evaluations at N = 3000 (docs/PERFORMANCE.md); a rotated map gives
+    /// the rotated rule as with [`Schedule::Fixed`]. Not the default: the final rules are
+    /// other, equally converged configurations with somewhat less equal weights — the
+    /// constant-map test's max/min at N = 64 rises from 1.19 to 1.24 (the issue asks ≤ 1.2),
+    /// st_fagans_interior's max-weight ratio at N = 256 from 1.75 to 1.90.
     Scaled,
 }
 
