@@ -51,8 +51,8 @@ pub struct BuildArgs {
     pub steering: String,
     /// Tolerance of the relaxation after inserting the n-th of N directions: fixed (θ_T after
     /// every insertion, the paper read literally) or scaled (θ_T·√(N/n), the final rule's
-    /// tolerance relative to the cell size: 1.6–3.4× faster at N = 3000, but a rotated map
-    /// no longer gives exactly the rotated rule). The final rule meets θ_T either way.
+    /// tolerance relative to the cell size: 1.4–3.9× faster at N = 3000, weights somewhat
+    /// less equal). The final rule meets θ_T either way.
     #[arg(long, default_value = "fixed", value_parser = ["fixed", "scaled"])]
     pub schedule: String,
     /// Write per-n (per-round for interleaved) max weight and max decentration as CSV.

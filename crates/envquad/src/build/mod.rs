@@ -129,7 +129,7 @@ pub enum Schedule {
     /// `θ_T · √(N/n)`: each intermediate rule is relaxed to the tolerance *relative to its
     /// own cell size* that the final rule gets (with the default θ_T, a tenth of the radius
     /// of a cap of area 4π/n, the paper's criterion at every n). On the shared 1024×512 maps
-    /// 1.5–3× fewer cell evaluations at N = 3000 (docs/PERFORMANCE.md); a rotated map gives
+    /// 1.6–3.4× fewer cell evaluations at N = 3000 (docs/PERFORMANCE.md); a rotated map gives
     /// the rotated rule as with [`Schedule::Fixed`]. Not the default: the final rules are
     /// other, equally converged configurations with somewhat less equal weights — the
     /// constant-map test's max/min at N = 64 rises from 1.19 to 1.24 (the issue asks ≤ 1.2),
