@@ -38,6 +38,7 @@ pub mod rule;
 pub mod scene;
 pub mod sphere;
 pub mod threads;
+mod xml;
 pub mod viz;
 
 pub use error::{Error, Result};

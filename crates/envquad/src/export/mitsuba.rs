@@ -12,7 +12,8 @@
 //! with hundreds of lights of very different strength (a sun cell next to sky cells) the
 //! default uniform choice is needlessly noisy.
 
-use super::text::{comment, num, xml_escape};
+use super::text::{comment, num};
+use crate::xml::escape as xml_escape;
 use super::{ExportOptions, Selection};
 
 fn light_id(i: usize) -> String {

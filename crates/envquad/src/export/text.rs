@@ -42,23 +42,6 @@ pub fn json_string(s: &str) -> String {
     out
 }
 
-/// Text for an XML attribute value or character data.
-pub fn xml_escape(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for ch in s.chars() {
-        match ch {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            c if (c as u32) < 0x20 && c != '\n' && c != '\t' => out.push(' '),
-            c => out.push(c),
-        }
-    }
-    out
-}
-
 /// `s` made safe inside a one-line comment of any of the formats (`#`, `//`, `<!-- -->`):
 /// no line breaks, no `--` (XML comments), printable ASCII only.
 pub fn comment(s: &str) -> String {
@@ -90,7 +73,6 @@ mod tests {
         assert_eq!(json_string("a\"b\\c\u{e9}\u{1F600}"), "\"a\\\"b\\\\c\\u00e9\\ud83d\\ude00\"");
         let parsed: String = serde_json::from_str(&json_string("a\"b\\c\u{e9}\u{1F600}\n")).unwrap();
         assert_eq!(parsed, "a\"b\\c\u{e9}\u{1F600}\n");
-        assert_eq!(xml_escape("<a & 'b'>"), "&lt;a &amp; &apos;b&apos;&gt;");
         assert_eq!(comment("x--y\n\u{e9}---"), "x- -y ?- - -");
         assert!(!comment("a---b").contains("--"));
     }

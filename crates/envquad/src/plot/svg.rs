@@ -2,6 +2,7 @@
 //! `<text>` elements, one `<path>` per drawn series, and `<line>`, `<rect>`, `<circle>`
 //! for the rest. Text sizes follow the bitmap font the layout measures with.
 
+use crate::xml::escape;
 use std::fmt::Write;
 
 use super::layout::{Anchor, Cap, Label, Point, Rgb, Scene, Shape, Stroke};
@@ -232,38 +233,9 @@ fn hex(c: Rgb) -> String {
     format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
 }
 
-/// `text` with XML's special characters escaped and characters XML 1.0 cannot hold
-/// replaced by `?`.
-pub(crate) fn escape(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for ch in text.chars() {
-        match ch {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            '\t' | '\n' | '\r' => out.push(' '),
-            c if (c as u32) < 0x20 || c == '\u{FFFE}' || c == '\u{FFFF}' => out.push('?'),
-            c => out.push(c),
-        }
-    }
-    out
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn escapes_markup_and_control_characters() {
-        assert_eq!(
-            escape("a<b & \"c\" 'd'>"),
-            "a&lt;b &amp; &quot;c&quot; &apos;d&apos;&gt;"
-        );
-        assert_eq!(escape("x\u{1}y"), "x?y");
-        assert_eq!(escape("O(1/√N)"), "O(1/√N)");
-    }
 
     #[test]
     fn numbers_are_short() {
