@@ -86,6 +86,10 @@ fn one_pixel_map_gives_one_light_at_the_pixel_centre() {
 fn constant_map_gives_near_equal_weights() {
     // Lloyd's fixed points on a uniform sphere have cells of nearly, not exactly, equal area;
     // at θ_T = 0.05° the ratio measured 1.19 (1.45 at the default θ_T of 1.4° for N = 64).
+    // Which fixed point the relaxation ends in depends on its path and varies from N to N by
+    // ±0.05: with the Gauss–Seidel steps between insertions (2026-12-15) it is 1.18 here and
+    // 1.13–1.27 for N = 48…96 (mean 1.19; whole-cell Jacobi steps: 1.19 here, mean 1.20; see
+    // `build::OWNED_OVER_RELAXATION`).
     let map = common::synthetic(512, |_| [1.0, 1.0, 1.0]);
     let out = build(&map, &BuildParams { n: 64, threshold_deg: Some(0.05), max_iterations: 1000, ..Default::default() }, None).unwrap();
     let w: Vec<f64> = out.rules.rules[0].lights.iter().map(|l| l.weight_rgb[1]).collect();
@@ -225,16 +229,17 @@ fn bad_parameters_and_maps_give_clear_errors() {
 }
 
 #[test]
-fn scaled_schedule_meets_theta_t_with_fewer_cell_evaluations() {
+fn scaled_schedule_meets_theta_t_with_less_work() {
     // The scaled schedule relaxes after the n-th insertion only to θ_T·√(N/n); the final
-    // global pass still brings every decentration to θ_T, with fewer cell evaluations.
+    // exact pass still brings every decentration to θ_T, with fewer Lloyd steps in all (moves
+    // between insertions plus whole-cell evaluations; measured 6 200 vs 8 600 here).
     let Some(map) = common::load_hdri("rooitou_park_1k.hdr") else { return };
     let fixed = BuildParams { n: 128, schedule: envquad::build::Schedule::Fixed, ..Default::default() };
     let scaled = BuildParams { schedule: envquad::build::Schedule::Scaled, ..fixed.clone() };
     let (a, b) = (build(&map, &fixed, None).unwrap(), build(&map, &scaled, None).unwrap());
-    let evals = |o: &envquad::build::BuildOutput| o.rules.stats["cell_evaluations"].as_u64().unwrap();
-    eprintln!("cell evaluations: fixed {}, scaled {}", evals(&a), evals(&b));
-    assert!(evals(&b) < evals(&a), "scaled {} vs fixed {}", evals(&b), evals(&a));
+    let work = |o: &envquad::build::BuildOutput| o.rules.stats["cell_evaluations"].as_u64().unwrap() + o.rules.stats["ownership_moves"].as_u64().unwrap();
+    eprintln!("moves + cell evaluations: fixed {}, scaled {}", work(&a), work(&b));
+    assert!(work(&b) < work(&a), "scaled {} vs fixed {}", work(&b), work(&a));
     assert_eq!(b.rules.stats["converged"], true);
     assert!(b.rules.stats["max_decentration_deg"].as_f64().unwrap() <= fixed.threshold_rad().to_degrees() * (1.0 + 1e-9));
     assert!(b.rules.stats["max_weight_ratio"].as_f64().unwrap() < 3.0);

@@ -37,9 +37,10 @@ pub struct Cell {
 #[derive(Default)]
 pub(crate) struct Scratch {
     stack: Vec<(u32, u32, u32)>,
+    /// The bounding bisectors left by [`cell_shape`].
+    pub planes: Vec<u32>,
     lists: Vec<u16>,
     normals: Vec<Vec3>,
-    planes: Vec<u32>,
     cand_dirs: Vec<Vec3>,
     poly: Polygon,
     poly_tmp: Polygon,
@@ -47,21 +48,27 @@ pub(crate) struct Scratch {
 
 const EPS: f64 = 1e-12;
 
-/// Integrates the cell of `sites[s]` against `candidates` (indices into `sites`, not
-/// containing `s`, sorted nearest first). `half_rho` is `ρ/2` (< π/2) when the candidates
-/// are the sites within `ρ`, or `None` when they are all other sites. Returns `None` when
-/// the cell reaches beyond `ρ/2`.
-///
-/// With `coarse = (coarse_cos, coarse_mass)`, an undecided node whose cap radius is at most
-/// `acos(coarse_cos)` and whose mass is at most `coarse_mass` is not opened: it goes wholly
-/// to `s` or not by the comparison at its cap centre. The result is then an approximation
-/// (used only to steer intermediate Lloyd steps); `coarse_cos > 1` makes it exact.
-pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_candidates: &[u32], half_rho: Option<f64>, coarse: (f64, f64), scratch: &mut Scratch) -> Option<Cell> {
-    let (coarse_cos, coarse_mass) = coarse;
+/// A cap `(centre, cos r, sin r)` with `r < π/2`.
+pub(crate) type Cap = (Vec3, f64, f64);
+
+/// The geometry of a cell without its integrals: [`cell_shape`] leaves the bisectors that
+/// bound it in [`Scratch::planes`].
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Shape {
+    /// A cap holding the cell (`None` when it would exceed a hemisphere: nothing is pruned).
+    pub bound: Option<Cap>,
+    /// cos of the largest angle between the site and its polygon's vertices (`None` without
+    /// a polygon: a cell beyond the hemisphere's square).
+    pub poly_radius_cos: Option<f64>,
+}
+
+/// The cell of `sites[s]` among `all_candidates` (sorted nearest first) as a polygon: its
+/// bounding bisectors go to `scratch.planes` — the polygon's edges plus any bisector passing
+/// within 1e-9 of a vertex, or every candidate for a cell beyond the hemisphere's square.
+/// `None` when `half_rho` is given and the cell reaches beyond it (see [`integrate_cell`]).
+pub(crate) fn cell_shape(sites: &[Vec3], s: u32, all_candidates: &[u32], half_rho: Option<f64>, scratch: &mut Scratch) -> Option<Shape> {
     let sd = sites[s as usize];
-    let nodes = &field.nodes;
-    // The planes to test: the polygon's edges, or every candidate.
-    let mut bound: Option<(Vec3, f64, f64)> = None;
+    let mut bound: Option<Cap> = None;
     let mut poly_radius_cos = None;
     scratch.planes.clear();
     // Without a search radius (all other sites are candidates) the polygon is still clipped,
@@ -91,7 +98,7 @@ pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_can
         let c = c.try_normalized().unwrap_or(sd);
         let min_cos = poly.vertices.iter().map(|v| v.dot(c)).fold(1.0f64, f64::min).min(c.dot(sd));
         let r = min_cos.clamp(-1.0, 1.0).acos() + 1e-7;
-        // The node test below needs a cap within a hemisphere; a larger one prunes nothing.
+        // The node tests need a cap within a hemisphere; a larger one prunes nothing.
         if r < std::f64::consts::FRAC_PI_2 {
             bound = Some((c, r.cos(), r.sin()));
         }
@@ -102,6 +109,30 @@ pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_can
         // Larger than the hemisphere's square: every other site bounds it.
         scratch.planes.extend_from_slice(all_candidates);
     }
+    Some(Shape { bound, poly_radius_cos })
+}
+
+/// True unless the cap of `node` certainly misses `cap`: angle(c, bc) > r + R.
+#[inline]
+pub(crate) fn may_meet(node: &Node, cap: &Cap) -> bool {
+    let (bc, cos_br, sin_br) = *cap;
+    !(node.cos_r >= 0.0 && node.center.dot(bc) < node.cos_r * cos_br - node.sin_r * sin_br - EPS)
+}
+
+/// Integrates the cell of `sites[s]` against `candidates` (indices into `sites`, not
+/// containing `s`, sorted nearest first). `half_rho` is `ρ/2` (< π/2) when the candidates
+/// are the sites within `ρ`, or `None` when they are all other sites. Returns `None` when
+/// the cell reaches beyond `ρ/2`.
+///
+/// With `coarse = (coarse_cos, coarse_mass)`, an undecided node whose cap radius is at most
+/// `acos(coarse_cos)` and whose mass is at most `coarse_mass` is not opened: it goes wholly
+/// to `s` or not by the comparison at its cap centre. The result is then an approximation
+/// (used only to steer intermediate Lloyd steps); `coarse_cos > 1` makes it exact.
+pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_candidates: &[u32], half_rho: Option<f64>, coarse: (f64, f64), scratch: &mut Scratch) -> Option<Cell> {
+    let (coarse_cos, coarse_mass) = coarse;
+    let sd = sites[s as usize];
+    let nodes = &field.nodes;
+    let Shape { bound, poly_radius_cos } = cell_shape(sites, s, all_candidates, half_rho, scratch)?;
     let candidates: &[u32] = &scratch.planes;
     assert!(candidates.len() < u16::MAX as usize, "too many candidate sites");
     scratch.normals.clear();
@@ -124,9 +155,9 @@ pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_can
             continue;
         }
         let (c, cos_r, sin_r) = (node.center, node.cos_r, node.sin_r);
-        if let Some((bc, cos_br, sin_br)) = bound {
-            // Skip nodes whose cap misses the polygon's bounding cap: angle(c, bc) > r + R.
-            if cos_r >= 0.0 && c.dot(bc) < cos_r * cos_br - sin_r * sin_br - EPS {
+        // Skip nodes whose cap misses the polygon's bounding cap.
+        if let Some(b) = &bound {
+            if !may_meet(node, b) {
                 continue;
             }
         }

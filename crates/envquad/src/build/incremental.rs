@@ -30,6 +30,7 @@
 //! `max_iterations`; the stats say whether it converged).
 
 use super::cell::Cell;
+use super::ownership::Ownership;
 use super::lloyd::uniform_sphere;
 use super::output::{assemble, make_rule, rule_stats};
 use super::pyramid::PixelField;
@@ -104,6 +105,31 @@ fn pick(r: &Relaxer, norm: super::Norm) -> Option<usize> {
     best(&splittable).or_else(|| best(&|c: &Cell| c.m.lit_pixels >= 2))
 }
 
+/// [`pick`] on the moments of `own`: the heaviest cell is recomputed exactly (its heaviest
+/// pixel is not tracked by `own`) and split if it is splittable; otherwise it is remembered
+/// as unsplittable until its pixels change, and the next heaviest is tried. On return the
+/// picked cell of `r.cells` is exact.
+fn pick_owned(r: &mut Relaxer, own: &mut Ownership, norm: super::Norm, unsplittable_at: &mut [Option<u64>]) -> Option<usize> {
+    let weight = |own: &Ownership, i: usize| norm.of(own.moments[i].energy_rgb);
+    loop {
+        let best = (0..r.len())
+            .filter(|&i| unsplittable_at[i] != Some(own.version[i]))
+            .max_by(|&a, &b| weight(own, a).total_cmp(&weight(own, b)).then(b.cmp(&a)));
+        let Some(i) = best else { break };
+        r.compute(&[i]);
+        // The fresh sums replace the running ones (same pixels; no accumulated rounding).
+        own.moments[i] = r.cells[i].m;
+        if splittable(&r.cells[i]) {
+            return Some(i);
+        }
+        unsplittable_at[i] = Some(own.version[i]);
+    }
+    let i = (0..r.len()).filter(|&i| own.moments[i].lit_pixels >= 2).max_by(|&a, &b| weight(own, a).total_cmp(&weight(own, b)).then(b.cmp(&a)))?;
+    r.compute(&[i]);
+    own.moments[i] = r.cells[i].m;
+    Some(i)
+}
+
 /// Runs the incremental scheme and returns the relaxer holding the final, exact cells.
 pub(crate) fn relax_incremental<'f, 'm>(
     field: &'f PixelField<'m>,
@@ -120,32 +146,61 @@ pub(crate) fn relax_incremental<'f, 'm>(
     // On large maps (or when asked) insertions are relaxed on coarse (approximate) cells; the
     // final pass below is exact either way. See `COARSE_STEERING_MIN_PIXELS` and `Steering`.
     r.coarse = p.steering.is_coarse_for(field.map().width() * field.map().height());
-    let (first_iters, _) = r.relax_global(theta, p.max_iterations);
-    let max_weight = |r: &Relaxer| r.cells.iter().map(|c| norm.of(c.m.energy_rgb)).fold(0.0, f64::max);
+    let mut own = (!r.coarse).then(|| Ownership::new(field));
+    let max_weight = |r: &Relaxer, own: &Option<Ownership>| match own {
+        Some(o) => o.moments.iter().map(|m| norm.of(m.energy_rgb)).fold(0.0, f64::max),
+        None => r.cells.iter().map(|c| norm.of(c.m.energy_rgb)).fold(0.0, f64::max),
+    };
+    let first_iters = match &mut own {
+        Some(o) => {
+            r.update_owned(o, &[0]);
+            r.relax_owned(o, &[0], theta, p.max_iterations).0
+        }
+        None => r.relax_global(theta, p.max_iterations).0,
+    };
     history.push(HistoryRow {
         n: 1,
         iteration: first_iters,
-        max_weight: max_weight(&r),
+        max_weight: max_weight(&r, &own),
         max_decentration_deg: r.max_decentration().to_degrees(),
         composite_max_weight: None,
         composite_max_decentration_deg: None,
     });
     let mut dominated_splits = 0usize;
     let mut local_rounds = 0usize;
+    // Per site: the ownership version at which its cell was found unsplittable.
+    let mut unsplittable_at: Vec<Option<u64>> = vec![None];
+    let mut changed = Vec::new();
     while r.len() < p.n {
-        let Some(i) = pick(&r, norm) else { break };
+        let picked = match &mut own {
+            Some(o) => pick_owned(&mut r, o, norm, &mut unsplittable_at),
+            None => pick(&r, norm),
+        };
+        let Some(i) = picked else { break };
         if !splittable(&r.cells[i]) {
             dominated_splits += 1;
         }
         let (old_dir, new_dir) = split_directions(&r.cells[i], r.sites[i]);
-        r.relocate(i, old_dir);
-        let j = r.push_near(new_dir, i);
-        r.over_relaxation = super::LOCAL_OVER_RELAXATION;
-        let theta_n = p.schedule.threshold_at(theta, r.len(), p.n);
-        let rounds = r.relax_local(&[i, j], theta_n, p.max_iterations);
+        r.over_relaxation = if own.is_some() { super::OWNED_OVER_RELAXATION } else { super::LOCAL_OVER_RELAXATION };
+        let theta_n = p.schedule.threshold_at(theta, r.len() + 1, p.n);
+        let rounds = match &mut own {
+            Some(o) => {
+                changed.clear();
+                r.move_owned(o, i, old_dir, &mut changed);
+                let j = r.insert_owned(o, new_dir, i, &mut changed);
+                unsplittable_at.push(None);
+                changed.extend([i as u32, j as u32]);
+                r.relax_owned(o, &changed, theta_n, p.max_iterations).0
+            }
+            None => {
+                r.relocate(i, old_dir);
+                let j = r.push_near(new_dir, i);
+                r.relax_local(&[i, j], theta_n, p.max_iterations).0
+            }
+        };
         r.over_relaxation = 1.0;
         local_rounds += rounds;
-        let mw = max_weight(&r);
+        let mw = max_weight(&r, &own);
         history.push(HistoryRow {
             n: r.len(),
             iteration: rounds,
@@ -159,9 +214,9 @@ pub(crate) fn relax_incremental<'f, 'm>(
         }
     }
     r.coarse = false;
-    let (polish_iters, converged) = r.relax_global(theta, p.max_iterations);
+    let (polish_iters, converged) = r.polish(theta, p.max_iterations);
     if let Some(last) = history.last_mut() {
-        last.max_weight = max_weight(&r);
+        last.max_weight = max_weight(&r, &None);
         last.max_decentration_deg = r.max_decentration().to_degrees();
     }
     let mut stats = serde_json::Map::new();
@@ -174,6 +229,7 @@ pub(crate) fn relax_incremental<'f, 'm>(
         json!(r.cells.iter().filter(|c| !splittable(c)).count()),
     );
     stats.insert("cell_evaluations".into(), json!(r.cell_evals));
+    stats.insert("ownership_moves".into(), json!(r.owned_moves));
     (r, stats)
 }
 

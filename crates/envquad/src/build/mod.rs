@@ -24,6 +24,7 @@ pub mod lloyd;
 pub mod median_cut;
 pub mod norm;
 mod output;
+mod ownership;
 mod polygon;
 pub mod pyramid;
 pub mod regions;
@@ -205,11 +206,21 @@ impl Steering {
     }
 }
 
-/// Over-relaxation factor of the local Lloyd rounds after an insertion: a direction moves
-/// 1.5 times the way to its centroid. It cuts the cell evaluations of the incremental scheme
-/// by about a quarter on the shared maps at equal quality; the final global pass uses plain
-/// Lloyd steps (factor 1), so convergence is judged on ordinary centroids.
+/// Over-relaxation factor of the local Lloyd rounds after an insertion when they recompute
+/// whole cells (coarse steering): a direction moves 1.5 times the way to its centroid. It
+/// cuts the cell evaluations of the incremental scheme by about a quarter on the shared maps
+/// at equal quality; the final exact pass uses plain Lloyd steps (factor 1), so convergence
+/// is judged on ordinary centroids.
 pub const LOCAL_OVER_RELAXATION: f64 = 1.5;
+
+/// Over-relaxation factor of the one-site-at-a-time (Gauss–Seidel) Lloyd steps between
+/// insertions with exact steering ([`ownership`]). Chosen on 2026-12-15 by the constant
+/// map's max/min weight (θ_T = 0.05°), averaged over N = 48, 56, 60, 62, 64, 66, 68, 72, 80,
+/// 96 — factor 1.0: 1.220, 1.3: 1.222, 1.5: 1.219, **1.6: 1.192**, 1.7: 1.209, 1.8: 1.204
+/// (whole-cell Jacobi steps at 1.5: 1.202); which Lloyd fixed point a path ends in varies
+/// from N to N by ±0.05. On the shared maps 1.6 and 1.7 give the same ratios at N = 256
+/// (within 0.02) and times (within 5%); 1.0 needs twice the moves.
+pub const OWNED_OVER_RELAXATION: f64 = 1.6;
 
 impl BuildParams {
     /// θ_T in radians: the given threshold, or by default `0.1 · √(4/N)` — a tenth of the

@@ -3,8 +3,9 @@
 //! centroid, repeat until the largest decentration is below θ_T — globally, or only in the
 //! neighbourhood of a change (after an insertion).
 
-use super::cell::{integrate_cell, Cell, Scratch};
+use super::cell::{cell_shape, integrate_cell, Cell, Scratch, Shape};
 use super::pyramid::PixelField;
+use super::ownership::{Move, Ownership};
 use super::site_grid::SiteGrid;
 use crate::sphere::{angle_between, Vec3};
 use rayon::prelude::*;
@@ -29,6 +30,10 @@ pub(crate) struct Relaxer<'f, 'm> {
     /// radius are not opened): cheap, approximate cells to steer intermediate steps. Final
     /// weights and the convergence test always use exact cells.
     pub coarse: bool,
+    /// Moves applied to an [`Ownership`] (for statistics).
+    pub owned_moves: u64,
+    planes_buf: Vec<u32>,
+    planes_buf2: Vec<u32>,
 }
 
 /// The mass centroid of a cell (§3: "the average of these closest points"), or `None` for a
@@ -44,9 +49,9 @@ pub(crate) fn centroid(cell: &Cell) -> Option<Vec3> {
 impl<'f, 'm> Relaxer<'f, 'm> {
     pub fn new(field: &'f PixelField<'m>, sites: Vec<Vec3>, expected: usize) -> Self {
         let n = sites.len();
-        let grid = SiteGrid::new(&sites, expected);
+        let grid = SiteGrid::new(&sites, n);
         let rho0 = initial_rho(n.max(1));
-        Relaxer { field, sites, cells: vec![Cell::default(); n], decentration: vec![0.0; n], rho_hint: vec![rho0; n], grid, expected, cell_evals: 0, over_relaxation: 1.0, coarse: false }
+        Relaxer { field, sites, cells: vec![Cell::default(); n], decentration: vec![0.0; n], rho_hint: vec![rho0; n], grid, expected, cell_evals: 0, over_relaxation: 1.0, coarse: false, owned_moves: 0, planes_buf: Vec::new(), planes_buf2: Vec::new() }
     }
 
     pub fn len(&self) -> usize {
@@ -66,7 +71,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         self.decentration.push(0.0);
         self.rho_hint.push(rho_hint);
         if self.grid.too_coarse_for(self.sites.len()) {
-            self.grid = SiteGrid::new(&self.sites, self.expected.max(self.sites.len()));
+            self.grid = SiteGrid::new(&self.sites, self.sites.len());
         } else {
             self.grid.insert(i as u32, d);
         }
@@ -81,8 +86,11 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         self.rho_hint[i] += angle_between(from, to);
     }
 
-    /// The exact cell of site `i` for the current sites.
-    fn compute_one(&self, i: usize, scratch: &mut Scratch, cand: &mut Vec<u32>, keyed: &mut Vec<(f64, u32)>) -> (Cell, f64) {
+    /// Runs `f(candidates, half_rho, scratch)` on the sites within a growing radius `ρ` of
+    /// site `i` (sorted nearest first; `half_rho = None` once they are all other sites) until
+    /// it returns a result; `f` returns `None` when the cell reaches beyond `ρ/2`.
+    fn with_candidates<R>(&self, i: usize, bufs: &mut Buffers, mut f: impl FnMut(&[u32], Option<f64>, &mut Scratch) -> Option<R>) -> R {
+        let Buffers { scratch, cand, keyed } = bufs;
         let mut rho = self.rho_hint[i].max(1e-6);
         let s = self.sites[i];
         loop {
@@ -100,34 +108,49 @@ impl<'f, 'm> Relaxer<'f, 'm> {
             cand.clear();
             cand.extend(keyed.iter().map(|k| k.1));
             let half_rho = if complete { None } else { Some(0.5 * rho - 1e-7) };
-            // Coarse nodes: at most 1/12 of the radius of a cap of area 4π/n, and 1/50 of a
-            // mean cell's mass at the target N. Both depend only on the configuration, so a
-            // recomputation of an unchanged cell gives the same cell.
-            let coarse = if self.coarse {
-                let r = (4.0 / self.sites.len() as f64).sqrt() / 12.0;
-                (r.min(std::f64::consts::FRAC_PI_2).cos(), 0.02 * self.field.total.mass / self.expected.max(1) as f64)
-            } else {
-                (2.0, 0.0)
-            };
-            if let Some(cell) = integrate_cell(self.field, &self.sites, i as u32, cand, half_rho, coarse, scratch) {
-                let radius = cell.radius_cos.clamp(-1.0, 1.0).acos();
-                return (cell, 2.0 * radius * 1.15 + 1e-5);
+            if let Some(r) = f(cand, half_rho, scratch) {
+                return r;
             }
             rho = (rho * 2.0).min(std::f64::consts::PI);
         }
     }
 
+    /// The exact cell of site `i` for the current sites, and the candidate radius to try
+    /// first next time.
+    fn compute_one(&self, i: usize, bufs: &mut Buffers) -> (Cell, f64) {
+        // Coarse nodes: at most 1/12 of the radius of a cap of area 4π/n, and 1/50 of a
+        // mean cell's mass at the target N. Both depend only on the configuration, so a
+        // recomputation of an unchanged cell gives the same cell.
+        let coarse = if self.coarse {
+            let r = (4.0 / self.sites.len() as f64).sqrt() / 12.0;
+            (r.min(std::f64::consts::FRAC_PI_2).cos(), 0.02 * self.field.total.mass / self.expected.max(1) as f64)
+        } else {
+            (2.0, 0.0)
+        };
+        let cell = self.with_candidates(i, bufs, |cand, half_rho, scratch| integrate_cell(self.field, &self.sites, i as u32, cand, half_rho, coarse, scratch));
+        let rho = next_rho(cell.radius_cos);
+        (cell, rho)
+    }
+
+    /// The polygon of site `i`'s cell for the current sites: a cap holding it and its
+    /// bounding bisectors (see [`cell_shape`]); updates the site's candidate radius.
+    fn shape(&mut self, i: usize, planes: &mut Vec<u32>) -> Shape {
+        let shape = BUFFERS.with(|b| {
+            let bufs = &mut *b.borrow_mut();
+            let shape = self.with_candidates(i, bufs, |cand, half_rho, scratch| cell_shape(&self.sites, i as u32, cand, half_rho, scratch));
+            planes.clear();
+            planes.extend_from_slice(&bufs.scratch.planes);
+            shape
+        });
+        if let Some(c) = shape.poly_radius_cos {
+            self.rho_hint[i] = next_rho(c);
+        }
+        shape
+    }
+
     /// Recomputes the cells of `which` (in parallel), updating decentrations.
     pub fn compute(&mut self, which: &[usize]) {
-        thread_local! {
-            static BUFFERS: std::cell::RefCell<(Scratch, Vec<u32>, Vec<(f64, u32)>)> = Default::default();
-        }
-        let one = |i: usize| {
-            BUFFERS.with(|b| {
-                let (s, c, k) = &mut *b.borrow_mut();
-                self.compute_one(i, s, c, k)
-            })
-        };
+        let one = |i: usize| BUFFERS.with(|b| self.compute_one(i, &mut b.borrow_mut()));
         let results: Vec<(Cell, f64)> = if which.len() >= 2 { which.par_iter().map(|&i| one(i)).collect() } else { which.iter().map(|&i| one(i)).collect() };
         self.cell_evals += which.len() as u64;
         for (&i, (cell, rho)) in which.iter().zip(results) {
@@ -184,8 +207,10 @@ impl<'f, 'm> Relaxer<'f, 'm> {
 
     /// Lloyd iterations restricted to the neighbourhood of `seeds`: recompute the dirty
     /// cells, move those decentred by more than `threshold`, mark their neighbours dirty,
-    /// until nothing moves (or `max_rounds`). Returns the number of rounds.
-    pub fn relax_local(&mut self, seeds: &[usize], threshold: f64, max_rounds: usize) -> usize {
+    /// until nothing moves (or `max_rounds`). Returns the number of rounds and whether it
+    /// converged — then every cell not recomputed had no neighbour move since it was last
+    /// computed, so every stored decentration is exact and at most `threshold`.
+    pub fn relax_local(&mut self, seeds: &[usize], threshold: f64, max_rounds: usize) -> (usize, bool) {
         let mut dirty: BTreeSet<usize> = seeds.iter().copied().collect();
         for &i in seeds {
             dirty.extend(self.cells[i].binding.iter().map(|&j| j as usize));
@@ -209,8 +234,128 @@ impl<'f, 'm> Relaxer<'f, 'm> {
             moved_prev = moved;
             dirty = next;
         }
-        rounds
+        (rounds, dirty.is_empty())
     }
+
+    /// The final, exact pass: recomputes every cell and relaxes the neighbourhoods of any
+    /// decentred by more than `threshold` ([`Relaxer::relax_local`]). Returns its rounds and
+    /// whether every decentration is now at most `threshold`.
+    pub fn polish(&mut self, threshold: f64, max_rounds: usize) -> (usize, bool) {
+        self.compute_all();
+        let bad: Vec<usize> = (0..self.len()).filter(|&i| self.decentration[i] > threshold).collect();
+        if bad.is_empty() {
+            return (0, true);
+        }
+        self.relax_local(&bad, threshold, max_rounds)
+    }
+
+    /// Decentration of site `i` by the moments of `own`.
+    fn owned_decentration(&self, own: &Ownership, i: usize) -> f64 {
+        owned_centroid(own, i).map_or(0.0, |c| angle_between(self.sites[i], c))
+    }
+
+    /// Moves site `i` to `to`, keeping `own` exact; the sites whose moments changed are
+    /// appended to `changed`, and their decentrations updated.
+    pub fn move_owned(&mut self, own: &mut Ownership, i: usize, to: Vec3, changed: &mut Vec<u32>) {
+        let mut old_planes = std::mem::take(&mut self.planes_buf);
+        let old = self.shape(i, &mut old_planes);
+        let from = self.sites[i];
+        self.relocate(i, to);
+        let mut new_planes = std::mem::take(&mut self.planes_buf2);
+        let new = self.shape(i, &mut new_planes);
+        let mv = Move { site: i as u32, old: Some((from, &old_planes)), new_planes: &new_planes, old_bound: old.bound, new_bound: new.bound };
+        own.apply(self.field, &self.sites, &mv, changed);
+        self.planes_buf = old_planes;
+        self.planes_buf2 = new_planes;
+        self.owned_moves += 1;
+        self.update_owned(own, changed);
+        self.decentration[i] = self.owned_decentration(own, i);
+    }
+
+    /// Adds a site at `d` next to `parent`, keeping `own` exact (see [`Relaxer::move_owned`]).
+    pub fn insert_owned(&mut self, own: &mut Ownership, d: Vec3, parent: usize, changed: &mut Vec<u32>) -> usize {
+        let j = self.push_near(d, parent);
+        own.push();
+        let mut planes = std::mem::take(&mut self.planes_buf);
+        let new = self.shape(j, &mut planes);
+        let mv = Move { site: j as u32, old: None, new_planes: &planes, old_bound: None, new_bound: new.bound };
+        own.apply(self.field, &self.sites, &mv, changed);
+        self.planes_buf = planes;
+        self.owned_moves += 1;
+        self.update_owned(own, changed);
+        self.decentration[j] = self.owned_decentration(own, j);
+        j
+    }
+
+    /// Recomputes the decentrations of `changed` from `own`.
+    pub fn update_owned(&mut self, own: &Ownership, changed: &[u32]) {
+        for &c in changed {
+            self.decentration[c as usize] = self.owned_decentration(own, c as usize);
+        }
+    }
+
+    /// Lloyd steps on the cells of `own`, one site at a time (Gauss–Seidel): every site of
+    /// `touched` decentred by more than `threshold` moves (over-relaxed by
+    /// [`Relaxer::over_relaxation`]) in index order; the sites whose cells that changed are
+    /// looked at in the next round, until none is decentred (or `max_rounds`). Returns the
+    /// rounds and whether it converged.
+    pub fn relax_owned(&mut self, own: &mut Ownership, touched: &[u32], threshold: f64, max_rounds: usize) -> (usize, bool) {
+        let mut pending: BTreeSet<u32> = touched.iter().copied().collect();
+        let mut changed = Vec::new();
+        let mut rounds = 0;
+        loop {
+            let which: Vec<usize> = pending.iter().map(|&i| i as usize).filter(|&i| self.decentration[i] > threshold).collect();
+            pending.clear();
+            if which.is_empty() {
+                return (rounds, true);
+            }
+            if rounds >= max_rounds {
+                return (rounds, false);
+            }
+            rounds += 1;
+            for i in which {
+                // Earlier moves of this round may have centred it already.
+                if self.decentration[i] <= threshold {
+                    continue;
+                }
+                let Some(c) = owned_centroid(own, i) else { continue };
+                let s = self.sites[i];
+                let omega = self.over_relaxation;
+                let to = if omega == 1.0 { c } else { crate::sphere::exp_map(s, crate::sphere::log_map(s, c) * omega) };
+                changed.clear();
+                self.move_owned(own, i, to, &mut changed);
+                pending.extend(changed.iter().copied());
+                pending.insert(i as u32);
+            }
+        }
+    }
+}
+
+/// Mass centroid of site `i`'s cell by the moments of `own` (`None` without lit pixels).
+pub(crate) fn owned_centroid(own: &Ownership, i: usize) -> Option<Vec3> {
+    let m = &own.moments[i];
+    if m.lit_pixels > 0 && m.mass > 0.0 {
+        m.mass_dir.try_normalized()
+    } else {
+        None
+    }
+}
+
+/// The candidate radius to try first for a cell whose farthest point is at `acos(radius_cos)`.
+fn next_rho(radius_cos: f64) -> f64 {
+    2.0 * radius_cos.clamp(-1.0, 1.0).acos() * 1.15 + 1e-5
+}
+
+/// Per-thread buffers of a cell computation.
+#[derive(Default)]
+struct Buffers {
+    scratch: Scratch,
+    cand: Vec<u32>,
+    keyed: Vec<(f64, u32)>,
+}
+
+thread_local! {
+    static BUFFERS: std::cell::RefCell<Buffers> = Default::default();
 }
 
 /// A first candidate radius for `n` sites: about three times the radius of a cell of area 4π/n.
