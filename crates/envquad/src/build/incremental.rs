@@ -30,7 +30,7 @@
 //! `max_iterations`; the stats say whether it converged).
 
 use super::cell::Cell;
-use super::ownership::Ownership;
+use super::ownership::{Ownership, Sums};
 use super::lloyd::uniform_sphere;
 use super::output::{assemble, make_rule, rule_stats};
 use super::pyramid::PixelField;
@@ -118,7 +118,7 @@ fn pick_owned(r: &mut Relaxer, own: &mut Ownership, norm: super::Norm, unsplitta
         let Some(i) = best else { break };
         r.compute(&[i]);
         // The fresh sums replace the running ones (same pixels; no accumulated rounding).
-        own.moments[i] = r.cells[i].m;
+        own.moments[i] = Sums::of(&r.cells[i].m);
         if splittable(&r.cells[i]) {
             return Some(i);
         }
@@ -126,7 +126,7 @@ fn pick_owned(r: &mut Relaxer, own: &mut Ownership, norm: super::Norm, unsplitta
     }
     let i = (0..r.len()).filter(|&i| own.moments[i].lit_pixels >= 2).max_by(|&a, &b| weight(own, a).total_cmp(&weight(own, b)).then(b.cmp(&a)))?;
     r.compute(&[i]);
-    own.moments[i] = r.cells[i].m;
+    own.moments[i] = Sums::of(&r.cells[i].m);
     Some(i)
 }
 

@@ -17,11 +17,12 @@
 //! of recomputing it and all its neighbours (Kollig & Keller §3, steps 2–4, done
 //! Gauss–Seidel-wise; see `relax::Relaxer::relax_local_owned`).
 //!
-//! Sums are updated by adding and subtracting, so they agree with a fresh summation to
-//! rounding (the builder recomputes every cell from scratch at the end). Pixel counts are
-//! integers and stay exact: a cell whose lit-pixel count is zero has no mass, whatever
-//! rounding left in its float sums. `max_pixel_mass` is not maintained (a maximum cannot be
-//! un-added); callers that need it recompute the cell.
+//! Only the [`Sums`] a Lloyd step and the choice of the cell to split need are kept (energy,
+//! mass, first mass moment, solid angle, lit pixels); the cell to split is recomputed whole
+//! for its heaviest pixel and second moments. Sums are updated by adding and subtracting, so
+//! they agree with a fresh summation to rounding (the builder recomputes every cell from
+//! scratch at the end). Pixel counts are integers and stay exact: a cell whose lit-pixel
+//! count is zero has no mass, whatever rounding left in its float sums.
 
 use super::cell::{may_meet, Cap};
 use super::pyramid::{Moments, Node, PixelField};
@@ -38,12 +39,76 @@ const EPS: f64 = 1e-12;
 pub(crate) struct Ownership {
     node_owner: Vec<u32>,
     pixel_owner: Vec<u32>,
-    /// Sums over each site's pixels (`max_pixel_mass` not maintained).
-    pub moments: Vec<Moments>,
+    /// Sums over each site's pixels.
+    pub moments: Vec<Sums>,
     /// The number of the last move that changed each site's pixels, so that callers can
     /// cache per-cell facts.
     pub version: Vec<u64>,
     moves: u64,
+}
+
+/// The sums of a set of pixels that a Lloyd step (the mass centroid) and the choice of the
+/// cell to split (the weight) need: a subset of [`Moments`], which can also be subtracted.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Sums {
+    /// `Σ w L` (RGB).
+    pub energy_rgb: [f64; 3],
+    /// `Σ w ‖L‖`.
+    pub mass: f64,
+    /// `Σ w ‖L‖ d`.
+    pub mass_dir: Vec3,
+    /// `Σ w` in sr.
+    pub solid_angle_sr: f64,
+    /// Number of pixels with non-zero mass (exact under adding and subtracting).
+    pub lit_pixels: u64,
+}
+
+impl Sums {
+    /// The corresponding part of `m`.
+    #[inline]
+    pub fn of(m: &Moments) -> Sums {
+        Sums { energy_rgb: m.energy_rgb, mass: m.mass, mass_dir: m.mass_dir, solid_angle_sr: m.solid_angle_sr, lit_pixels: m.lit_pixels }
+    }
+
+    #[inline]
+    fn add(&mut self, o: &Sums) {
+        for c in 0..3 {
+            self.energy_rgb[c] += o.energy_rgb[c];
+        }
+        self.mass += o.mass;
+        self.mass_dir += o.mass_dir;
+        self.solid_angle_sr += o.solid_angle_sr;
+        self.lit_pixels += o.lit_pixels;
+    }
+
+    /// Removes `o`, a subset of this set's pixels.
+    #[inline]
+    fn sub(&mut self, o: &Sums) {
+        for c in 0..3 {
+            self.energy_rgb[c] -= o.energy_rgb[c];
+        }
+        self.mass -= o.mass;
+        self.mass_dir = self.mass_dir - o.mass_dir;
+        self.solid_angle_sr -= o.solid_angle_sr;
+        debug_assert!(self.lit_pixels >= o.lit_pixels, "removing pixels the set does not hold");
+        self.lit_pixels = self.lit_pixels.saturating_sub(o.lit_pixels);
+    }
+
+    /// Adds one pixel: the same arithmetic as [`Moments::add_pixel`].
+    #[inline]
+    fn add_pixel(&mut self, d: Vec3, w: f64, rgb: [f32; 3], norm: super::norm::Norm) {
+        let e = [w * rgb[0] as f64, w * rgb[1] as f64, w * rgb[2] as f64];
+        let m = norm.of(e);
+        for c in 0..3 {
+            self.energy_rgb[c] += e[c];
+        }
+        self.solid_angle_sr += w;
+        if m > 0.0 {
+            self.mass += m;
+            self.mass_dir += d * m;
+            self.lit_pixels += 1;
+        }
+    }
 }
 
 /// One site's move, as [`Ownership::apply`] needs it.
@@ -66,12 +131,12 @@ impl Ownership {
         let mut node_owner = vec![NONE; field.nodes.len()];
         node_owner[0] = if field.nodes[0].valid { 0 } else { NONE };
         let (w, h) = (field.map().width(), field.map().height());
-        Ownership { node_owner, pixel_owner: vec![0; w * h], moments: vec![field.total], version: vec![0], moves: 0 }
+        Ownership { node_owner, pixel_owner: vec![0; w * h], moments: vec![Sums::of(&field.total)], version: vec![0], moves: 0 }
     }
 
     /// Registers a new site (owning nothing until it is applied as a move).
     pub fn push(&mut self) {
-        self.moments.push(Moments::default());
+        self.moments.push(Sums::default());
         self.version.push(0);
     }
 
@@ -155,9 +220,9 @@ impl Traversal<'_, '_, '_> {
     }
 
     fn transfer_node(&mut self, ni: usize, from: u32, to: u32) {
-        let m = &self.field.moments[ni];
-        self.own.moments[from as usize].sub(m);
-        self.own.moments[to as usize].add(m);
+        let m = Sums::of(&self.field.moments[ni]);
+        self.own.moments[from as usize].sub(&m);
+        self.own.moments[to as usize].add(&m);
         self.note(from, to);
     }
 
@@ -243,7 +308,7 @@ impl Traversal<'_, '_, '_> {
         let mut common = NONE;
         // The pixels changing hands, summed per (from, to) pair: a leaf rarely has more than
         // two pairs, and each site's running sums are touched once per pair, not per pixel.
-        let mut deltas: [(u32, u32, Moments); 4] = [(NONE, NONE, Moments::default()); 4];
+        let mut deltas: [(u32, u32, Sums); 4] = [(NONE, NONE, Sums::default()); 4];
         let mut pairs = 0usize;
         for y in node.y0 as usize..node.y1 as usize {
             let row = &map.image.data[y * w..(y + 1) * w];
@@ -290,7 +355,7 @@ impl Traversal<'_, '_, '_> {
                                 self.flush(&mut deltas[..pairs]);
                                 pairs = 0;
                             }
-                            deltas[pairs] = (o, new, Moments::default());
+                            deltas[pairs] = (o, new, Sums::default());
                             pairs += 1;
                             pairs - 1
                         }
@@ -310,7 +375,7 @@ impl Traversal<'_, '_, '_> {
     }
 
     /// Applies summed pixel transfers `(from, to, pixels)`.
-    fn flush(&mut self, deltas: &mut [(u32, u32, Moments)]) {
+    fn flush(&mut self, deltas: &mut [(u32, u32, Sums)]) {
         for (from, to, m) in deltas.iter() {
             self.own.moments[*from as usize].sub(m);
             self.own.moments[*to as usize].add(m);

@@ -55,26 +55,6 @@ impl Moments {
         self.lit_pixels += o.lit_pixels;
     }
 
-    /// Removes `o`, a subset of this set's pixels: the sums are subtracted, the lit-pixel
-    /// count stays exact, and `max_pixel_mass` is left as it is (a maximum cannot be
-    /// un-added; see [`super::ownership`]).
-    #[inline]
-    pub(crate) fn sub(&mut self, o: &Moments) {
-        for c in 0..3 {
-            self.energy_rgb[c] -= o.energy_rgb[c];
-        }
-        self.mass -= o.mass;
-        self.mass_dir = self.mass_dir - o.mass_dir;
-        for k in 0..6 {
-            self.second[k] -= o.second[k];
-        }
-        self.bright_mass -= o.bright_mass;
-        self.bright_dir = self.bright_dir - o.bright_dir;
-        self.solid_angle_sr -= o.solid_angle_sr;
-        debug_assert!(self.lit_pixels >= o.lit_pixels, "removing pixels the set does not hold");
-        self.lit_pixels = self.lit_pixels.saturating_sub(o.lit_pixels);
-    }
-
     /// Adds `f` times `o` (0 < f ≤ 1): a fractional share of a node, for coarse cells.
     /// Pixel counts round to the nearest whole pixel; the heaviest pixel counts when more
     /// than half of the node is added.
