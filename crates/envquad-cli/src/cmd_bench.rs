@@ -62,8 +62,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
     }
     println!("threads: {} (rayon default)", rayon::current_num_threads());
     println!();
-    println!("| map | case | seconds (median of {}) | max weight ratio | max decentration ° | θ_T ° | cell evaluations |", a.repeat);
-    println!("|---|---|---|---|---|---|---|");
+    println!("| map | case | seconds (median of {}) | max weight ratio | max decentration ° | θ_T ° | cell evaluations | ownership moves |", a.repeat);
+    println!("|---|---|---|---|---|---|---|---|");
     let coarse = Steering::Coarse;
     let scaled = Schedule::Scaled;
     let cases: [(&str, BuildParams); 8] = [
@@ -80,14 +80,15 @@ pub fn run(a: BenchArgs) -> Result<()> {
         for (name, p) in &cases {
             let (secs, out) = time_build(map, p, a.repeat)?;
             println!(
-                "| {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {} |",
+                "| {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} |",
                 map.source.file,
                 name,
                 secs,
                 stat(&out, "max_weight_ratio"),
                 stat(&out, "max_decentration_deg"),
                 p.threshold_rad().to_degrees(),
-                out.rules.stats.get("cell_evaluations").map(|v| v.to_string()).unwrap_or_else(|| "-".into()),
+                count(&out, "cell_evaluations"),
+                count(&out, "ownership_moves"),
             );
         }
     }
@@ -101,14 +102,15 @@ pub fn run(a: BenchArgs) -> Result<()> {
         let secs = t.elapsed().as_secs_f64();
         let peak = peak_rss_bytes().map(|b| b as f64);
         println!(
-            "| {} (8192x4096) | incremental N=256 | {:.3} (prepare {:.3}) | {:.3} | {:.3} | {:.3} | {} |",
+            "| {} (8192x4096) | incremental N=256 | {:.3} (prepare {:.3}) | {:.3} | {:.3} | {:.3} | {} | {} |",
             big.source.file,
             secs,
             stat(&out, "prepare_seconds"),
             stat(&out, "max_weight_ratio"),
             stat(&out, "max_decentration_deg"),
             p.threshold_rad().to_degrees(),
-            out.rules.stats.get("cell_evaluations").map(|v| v.to_string()).unwrap_or_default(),
+            count(&out, "cell_evaluations"),
+            count(&out, "ownership_moves"),
         );
         match (peak, reset) {
             (Some(pk), true) => println!(
@@ -125,6 +127,11 @@ pub fn run(a: BenchArgs) -> Result<()> {
         figure3(&maps, a.figure3_max_n, csv)?;
     }
     Ok(())
+}
+
+/// An integer statistic of a build, or "-" where the method does not report it.
+fn count(out: &envquad::build::BuildOutput, key: &str) -> String {
+    out.rules.stats.get(key).map(|v| v.to_string()).unwrap_or_else(|| "-".into())
 }
 
 fn figure3(maps: &[EnvMap], max_n: usize, csv: &std::path::Path) -> Result<()> {

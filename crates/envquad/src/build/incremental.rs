@@ -16,7 +16,11 @@
 //! their neighbours, until none is decentred by more than the tolerance for n
 //! ([`super::Schedule`]: θ_T by default; optionally θ_T·√(N/n), the same tolerance relative
 //! to the cell size as the final rule's) — the paper's steps 2–4 restricted to where
-//! anything moves.
+//! anything moves. With exact steering (the default below 4 Mi pixels) these steps move one
+//! site at a time on an [`Ownership`] of the pixels, whose cell sums stay exact under every
+//! move ([`super::ownership`]): a step costs one traversal of the boundary it sweeps instead
+//! of recomputing the cell and all its neighbours. With coarse steering they recompute coarse
+//! whole cells, in parallel.
 //!
 //! **Unsplittable cells** (not treated in the paper): a cell whose mass sits in one pixel —
 //! a sun a few pixels wide — cannot be split any further; inserting beside it forever would
@@ -25,9 +29,10 @@
 //! bound that pixel sets. Only when every cell is so dominated is the heaviest cell with at
 //! least two lit pixels split anyway.
 //!
-//! After the last insertion a global pass recomputes every cell exactly and, should any
-//! decentration exceed θ_T, continues with global Lloyd iterations (bounded by
-//! `max_iterations`; the stats say whether it converged).
+//! After the last insertion a final pass recomputes every cell exactly from scratch and,
+//! should any decentration exceed θ_T, relaxes those cells' neighbourhoods with exact
+//! whole-cell Lloyd steps until none does (bounded by `max_iterations`; the stats say
+//! whether it converged).
 
 use super::cell::Cell;
 use super::ownership::{Ownership, Sums};

@@ -1,7 +1,8 @@
 //! Lloyd relaxation on the sphere (Kollig & Keller §3, steps 2–4): compute the Voronoi
 //! cells of the current directions exactly, move every direction to its cell's mass
 //! centroid, repeat until the largest decentration is below θ_T — globally, or only in the
-//! neighbourhood of a change (after an insertion).
+//! neighbourhood of a change (after an insertion); or, on an [`Ownership`], one direction at
+//! a time with the cells' sums kept exact under each move (Gauss–Seidel).
 
 use super::cell::{cell_shape, integrate_cell, Cell, Scratch, Shape};
 use super::pyramid::PixelField;
