@@ -44,14 +44,16 @@ pub struct BuildArgs {
     #[arg(long)]
     pub threads: Option<usize>,
     /// Cells of the Lloyd steps between insertions: auto (coarse above 4 Mi pixels, exact
-    /// below), exact (rotating the map rotates the rule exactly; slower on large maps), coarse
-    /// (about 2× faster on 1k maps; a rotated map gives the rotated rule to about 1e-3 rad
-    /// instead of 1e-6). The final weights are exact either way.
+    /// below), exact (one direction at a time on an exact pixel ownership; rotating the map
+    /// rotates the rule exactly; slower on large maps), coarse (whole cells with small nodes
+    /// shared out approximately, in parallel: on 1k maps faster than exact up to N ≈ 256 and
+    /// slower at N = 3000; a rotated map gives the rotated rule to about 1e-3 rad instead of
+    /// 1e-6). The final weights are exact either way.
     #[arg(long, default_value = "auto", value_parser = ["auto", "exact", "coarse"])]
     pub steering: String,
     /// Tolerance of the relaxation after inserting the n-th of N directions: fixed (θ_T after
     /// every insertion, the paper read literally) or scaled (θ_T·√(N/n), the final rule's
-    /// tolerance relative to the cell size: 1.4–3.9× faster at N = 3000, weights somewhat
+    /// tolerance relative to the cell size: 1.5–4× faster at N = 3000, weights somewhat
     /// less equal). The final rule meets θ_T either way.
     #[arg(long, default_value = "fixed", value_parser = ["fixed", "scaled"])]
     pub schedule: String,
