@@ -151,7 +151,13 @@ pub(crate) fn relax_incremental<'f, 'm>(
     // On large maps (or when asked) insertions are relaxed on coarse (approximate) cells; the
     // final pass below is exact either way. See `COARSE_STEERING_MIN_PIXELS` and `Steering`.
     r.coarse = p.steering.is_coarse_for(field.map().width() * field.map().height());
-    let mut own = (!r.coarse).then(|| Ownership::new(field));
+    // Exact steering moves one site at a time on an exact pixel ownership. An interleaved
+    // rule's initial rule (N = 32 by default, cells of 16 000 pixels and more) keeps the
+    // whole-cell steps, in parallel: faster for such large cells (0.16–0.24 s against
+    // 0.17–0.25 s for 16 × 32), and their end states made better composites — composite max
+    // weight on st_fagans_interior, M = 16, N = 32, seeds 1–6: 0.12–0.19 (mean 0.160) against
+    // 0.16–0.22 (mean 0.198) from the ownership steps (2026-12-15).
+    let mut own = (!r.coarse && p.method != super::Method::Interleaved).then(|| Ownership::new(field));
     let max_weight = |r: &Relaxer, own: &Option<Ownership>| match own {
         Some(o) => o.moments.iter().map(|m| norm.of(m.energy_rgb)).fold(0.0, f64::max),
         None => r.cells.iter().map(|c| norm.of(c.m.energy_rgb)).fold(0.0, f64::max),
