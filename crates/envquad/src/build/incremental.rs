@@ -19,8 +19,8 @@
 //! anything moves. With exact steering (the default below 4 Mi pixels) these steps move one
 //! site at a time on an [`Ownership`] of the pixels, whose cell sums stay exact under every
 //! move ([`super::ownership`]): a step costs one traversal of the boundary it sweeps instead
-//! of recomputing the cell and all its neighbours. With coarse steering they recompute coarse
-//! whole cells, in parallel.
+//! of recomputing the cell and all its neighbours. With coarse steering, and for an
+//! interleaved rule's initial rule, they recompute whole cells (coarse or exact), in parallel.
 //!
 //! **Unsplittable cells** (not treated in the paper): a cell whose mass sits in one pixel —
 //! a sun a few pixels wide — cannot be split any further; inserting beside it forever would
