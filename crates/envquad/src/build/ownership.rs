@@ -118,9 +118,11 @@ pub(crate) struct Move<'a> {
     /// Its old direction and the bisectors of its cell *before* the move (its natural
     /// neighbours); `None` for a site just inserted, which owns nothing yet.
     pub old: Option<(Vec3, &'a [u32])>,
-    /// The bisectors of its cell *after* the move.
+    /// Sites whose bisectors with the new direction bound a region holding the cell *after*
+    /// the move: its new polygon's, or for a move its old neighbours (the new cell is on the
+    /// new direction's side of every other site's bisector, in particular of theirs).
     pub new_planes: &'a [u32],
-    /// Caps holding its old and new cell (`None`: larger than a hemisphere).
+    /// Caps holding its old and new cell (`None`: not bounded, do not prune).
     pub old_bound: Option<Cap>,
     pub new_bound: Option<Cap>,
 }
