@@ -1,7 +1,7 @@
 //! Exact cell moments kept up to date under moves of one site at a time.
 //!
 //! Every pixel has an owner — the site nearest to it (largest dot product, ties to the lower
-//! index: the oracle's rule) — and every site the sums of its pixels' [`Moments`]. The
+//! index: the oracle's rule) — and every site the sums of its pixels ([`Sums`]). The
 //! owners live on the moment pyramid: a node whose pixels all belong to one site carries
 //! that site (its descendants' labels are then stale), other nodes are *mixed*; the pixels
 //! of a mixed leaf carry their own owners.
@@ -10,12 +10,13 @@
 //! passes to `k` exactly when `b` beats `ω_o` — nobody else got nearer — and a pixel owned
 //! by `k` goes to the nearest of `b` and `k`'s old natural neighbours, the bisectors of its
 //! old polygon (removing `k` splits its cell among exactly those). A node labelled `o` is
-//! therefore decided by one cap-against-bisector test, a node labelled `k` by `k`'s new
-//! polygon; only nodes straddling a changing boundary are opened, down to pixels. Work per
+//! therefore decided by one cap-against-bisector test, a node labelled `k` by the bisectors
+//! of `b` with those neighbours; only nodes straddling a changing boundary are opened, down
+//! to pixels. Work per
 //! move thus scales with the swept boundary, and the moments of *every* cell that gained or
 //! lost pixels are exact afterwards — a Lloyd step of one site costs one traversal instead
 //! of recomputing it and all its neighbours (Kollig & Keller §3, steps 2–4, done
-//! Gauss–Seidel-wise; see `relax::Relaxer::relax_local_owned`).
+//! Gauss–Seidel-wise; see `relax::Relaxer::relax_owned`).
 //!
 //! Only the [`Sums`] a Lloyd step and the choice of the cell to split need are kept (energy,
 //! mass, first mass moment, solid angle, lit pixels); the cell to split is recomputed whole
