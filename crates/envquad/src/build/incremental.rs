@@ -115,11 +115,10 @@ fn pick(r: &Relaxer, norm: super::Norm) -> Option<usize> {
 /// as unsplittable until its pixels change, and the next heaviest is tried. On return the
 /// picked cell of `r.cells` is exact.
 fn pick_owned(r: &mut Relaxer, own: &mut Ownership, norm: super::Norm, unsplittable_at: &mut [Option<u64>]) -> Option<usize> {
-    let weight = |own: &Ownership, i: usize| norm.of(own.moments[i].energy_rgb);
+    // Heavier first; among equal weights the lower index, as in `pick`.
+    let heavier = |own: &Ownership, a: usize, b: usize| norm.of(own.moments[a].energy_rgb).total_cmp(&norm.of(own.moments[b].energy_rgb)).then(b.cmp(&a));
     loop {
-        let best = (0..r.len())
-            .filter(|&i| unsplittable_at[i] != Some(own.version[i]))
-            .max_by(|&a, &b| weight(own, a).total_cmp(&weight(own, b)).then(b.cmp(&a)));
+        let best = (0..r.len()).filter(|&i| unsplittable_at[i] != Some(own.version[i])).max_by(|&a, &b| heavier(own, a, b));
         let Some(i) = best else { break };
         r.compute(&[i]);
         // The fresh sums replace the running ones (same pixels; no accumulated rounding).
@@ -129,7 +128,7 @@ fn pick_owned(r: &mut Relaxer, own: &mut Ownership, norm: super::Norm, unsplitta
         }
         unsplittable_at[i] = Some(own.version[i]);
     }
-    let i = (0..r.len()).filter(|&i| own.moments[i].lit_pixels >= 2).max_by(|&a, &b| weight(own, a).total_cmp(&weight(own, b)).then(b.cmp(&a)))?;
+    let i = (0..r.len()).filter(|&i| own.moments[i].lit_pixels >= 2).max_by(|&a, &b| heavier(own, a, b))?;
     r.compute(&[i]);
     own.moments[i] = Sums::of(&r.cells[i].m);
     Some(i)
@@ -240,7 +239,7 @@ pub(crate) fn relax_incremental<'f, 'm>(
         json!(r.cells.iter().filter(|c| !splittable(c)).count()),
     );
     stats.insert("cell_evaluations".into(), json!(r.cell_evals));
-    stats.insert("ownership_moves".into(), json!(r.owned_moves));
+    stats.insert("ownership_moves".into(), json!(own.as_ref().map_or(0, Ownership::moves)));
     (r, stats)
 }
 

@@ -26,7 +26,7 @@
 //! count is zero has no mass, whatever rounding left in its float sums.
 
 use super::cell::{may_meet, Cap};
-use super::pyramid::{Moments, Node, PixelField};
+use super::pyramid::{pixel_energy_mass, Moments, Node, PixelField};
 use crate::sphere::Vec3;
 
 /// Label of a node whose pixels belong to more than one site.
@@ -95,11 +95,10 @@ impl Sums {
         self.lit_pixels = self.lit_pixels.saturating_sub(o.lit_pixels);
     }
 
-    /// Adds one pixel: the same arithmetic as [`Moments::add_pixel`].
+    /// Adds one pixel, with [`Moments::add_pixel`]'s energy and mass ([`pixel_energy_mass`]).
     #[inline]
     fn add_pixel(&mut self, d: Vec3, w: f64, rgb: [f32; 3], norm: super::norm::Norm) {
-        let e = [w * rgb[0] as f64, w * rgb[1] as f64, w * rgb[2] as f64];
-        let m = norm.of(e);
+        let (e, m) = pixel_energy_mass(w, rgb, norm);
         for c in 0..3 {
             self.energy_rgb[c] += e[c];
         }
@@ -110,22 +109,27 @@ impl Sums {
             self.lit_pixels += 1;
         }
     }
+
+    /// The mass centroid (`None` without lit pixels, whatever rounding left in the float sums).
+    pub fn centroid(&self) -> Option<Vec3> {
+        if self.lit_pixels > 0 && self.mass > 0.0 {
+            self.mass_dir.try_normalized()
+        } else {
+            None
+        }
+    }
 }
 
-/// One site's move, as [`Ownership::apply`] needs it.
-pub(crate) struct Move<'a> {
-    /// The site (`sites[site]` must already hold its new direction).
-    pub site: u32,
-    /// Its old direction and the bisectors of its cell *before* the move (its natural
-    /// neighbours); `None` for a site just inserted, which owns nothing yet.
-    pub old: Option<(Vec3, &'a [u32])>,
-    /// Sites whose bisectors with the new direction bound a region holding the cell *after*
-    /// the move: its new polygon's, or for a move its old neighbours (the new cell is on the
-    /// new direction's side of every other site's bisector, in particular of theirs).
-    pub new_planes: &'a [u32],
-    /// Caps holding its old and new cell (`None`: not bounded, do not prune).
-    pub old_bound: Option<Cap>,
-    pub new_bound: Option<Cap>,
+/// One site's change, as [`Ownership::apply`] needs it (`sites[site]` must already hold the
+/// site's new direction).
+pub(crate) enum Move<'a> {
+    /// `site` moved from `from`. `old_planes` are the bisectors of its cell before the move (its
+    /// natural neighbours), `old_bound` a cap holding that cell (`None`: do not prune). The new
+    /// cell needs no polygon: it lies on the new direction's side of every other site's
+    /// bisector, in particular of the old neighbours'.
+    Moved { site: u32, from: Vec3, old_planes: &'a [u32], old_bound: Option<Cap> },
+    /// `site` was just inserted and owns nothing yet; `planes` bound its cell and `bound` holds it.
+    Inserted { site: u32, planes: &'a [u32], bound: Option<Cap> },
 }
 
 impl Ownership {
@@ -148,17 +152,21 @@ impl Ownership {
     pub fn apply(&mut self, field: &PixelField, sites: &[Vec3], mv: &Move, changed: &mut Vec<u32>) {
         self.moves += 1;
         let stamp = self.moves;
-        let b = sites[mv.site as usize];
         let unit = |from: Vec3, planes: &[u32]| planes.iter().map(|&j| (from - sites[j as usize]).normalized()).collect::<Vec<_>>();
-        let (old_cut, keep) = match mv.old {
-            Some((a, planes)) => (unit(a, planes), unit(b, planes)),
-            None => (Vec::new(), Vec::new()),
+        let (site, old_planes, old, new_bound, new_planes) = match *mv {
+            Move::Moved { site, from, old_planes, old_bound } => (site, old_planes, Some((unit(from, old_planes), old_bound)), None, old_planes),
+            Move::Inserted { site, planes, bound } => (site, &[][..], None, bound, planes),
         };
-        let new_cut = unit(b, mv.new_planes);
-        let old_planes = mv.old.map_or(&[][..], |o| o.1);
+        let b = sites[site as usize];
+        let new_cut = unit(b, new_planes);
         let old_dirs = old_planes.iter().map(|&j| sites[j as usize]).collect();
-        let mut t = Traversal { field, sites, mv, b, own: self, changed, stamp, old_cut, keep, new_cut, old_planes, old_dirs };
+        let mut t = Traversal { field, sites, k: site, b, own: self, changed, stamp, new_cut, new_bound, old, old_planes, old_dirs };
         t.visit(0);
+    }
+
+    /// Number of changes applied so far.
+    pub fn moves(&self) -> u64 {
+        self.moves
     }
 
     /// Site owning pixel `(x, y)` (for tests).
@@ -188,17 +196,21 @@ impl Ownership {
 struct Traversal<'a, 'f, 'm> {
     field: &'a PixelField<'m>,
     sites: &'a [Vec3],
-    mv: &'a Move<'a>,
+    /// The site that changes, and its new direction.
+    k: u32,
     b: Vec3,
     own: &'f mut Ownership,
     changed: &'f mut Vec<u32>,
     stamp: u64,
-    /// Unit normals of the old cell's bisectors `a − ω_j` (old position `a`), of the same
-    /// bisectors with the new position `b − ω_j`, and of the new cell's `b − ω_j`.
-    old_cut: Vec<Vec3>,
-    keep: Vec<Vec3>,
+    /// Unit normals `b − ω_j` of the bisectors bounding a region that holds k's new cell, and a
+    /// cap holding it. For a move these are the old neighbours' bisectors with the new
+    /// direction, so a node k owns and that lies inside all of them stays k's.
     new_cut: Vec<Vec3>,
-    /// The old neighbours and their directions, contiguous.
+    new_bound: Option<Cap>,
+    /// For a move: unit normals `a − ω_j` of the old cell's bisectors (old direction `a`) and a
+    /// cap holding the old cell.
+    old: Option<(Vec<Vec3>, Option<Cap>)>,
+    /// The old neighbours and their directions, contiguous (empty for an insertion).
     old_planes: &'a [u32],
     old_dirs: Vec<Vec3>,
 }
@@ -219,7 +231,7 @@ impl Traversal<'_, '_, '_> {
     /// Wins `k` (at `b`) a point whose dot products with `b` and `ω_o` are `dk`, `do_`?
     #[inline]
     fn k_beats(&self, dk: f64, do_: f64, o: u32) -> bool {
-        dk > do_ || (dk == do_ && self.mv.site < o)
+        dk > do_ || (dk == do_ && self.k < o)
     }
 
     fn transfer_node(&mut self, ni: usize, from: u32, to: u32) {
@@ -245,14 +257,12 @@ impl Traversal<'_, '_, '_> {
         if !node.valid {
             return NONE;
         }
-        let k = self.mv.site;
+        let k = self.k;
         let label = self.own.node_owner[ni];
         // Can the node hold a pixel of k's new cell, or of its old one?
-        let in_new = self.mv.new_bound.as_ref().is_none_or(|c| may_meet(node, c)) && !self.new_cut.iter().any(|&n| wholly_outside(node, n));
-        let in_old = self.mv.old.is_some()
-            && (label == k || label == MIXED)
-            && self.mv.old_bound.as_ref().is_none_or(|c| may_meet(node, c))
-            && !self.old_cut.iter().any(|&n| wholly_outside(node, n));
+        let in_new = self.new_bound.as_ref().is_none_or(|c| may_meet(node, c)) && !self.new_cut.iter().any(|&n| wholly_outside(node, n));
+        let in_old = (label == k || label == MIXED)
+            && self.old.as_ref().is_some_and(|(cut, bound)| bound.as_ref().is_none_or(|c| may_meet(node, c)) && !cut.iter().any(|&n| wholly_outside(node, n)));
         if !in_new && !in_old {
             return label;
         }
@@ -267,7 +277,7 @@ impl Traversal<'_, '_, '_> {
                 self.own.node_owner[ni] = k;
                 return k;
             }
-        } else if label == k && self.keep.iter().all(|&n| wholly_inside(node, n)) {
+        } else if label == k && self.new_cut.iter().all(|&n| wholly_inside(node, n)) {
             // k keeps the node: it is on k's side of every old neighbour's bisector.
             return k;
         }
@@ -306,7 +316,7 @@ impl Traversal<'_, '_, '_> {
         let w = map.width();
         let (rot, identity) = (&map.world_from_env, map.world_from_env.is_identity());
         let tables = field.latlong_tables();
-        let k = self.mv.site;
+        let k = self.k;
         let b = self.b;
         let mut common = NONE;
         // The pixels changing hands, summed per (from, to) pair: a leaf rarely has more than

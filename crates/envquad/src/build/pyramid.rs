@@ -79,8 +79,7 @@ impl Moments {
 
     #[inline]
     pub(crate) fn add_pixel(&mut self, d: Vec3, w: f64, rgb: [f32; 3], norm: Norm) {
-        let e = [w * rgb[0] as f64, w * rgb[1] as f64, w * rgb[2] as f64];
-        let m = norm.of(e);
+        let (e, m) = pixel_energy_mass(w, rgb, norm);
         for c in 0..3 {
             self.energy_rgb[c] += e[c];
         }
@@ -103,6 +102,14 @@ impl Moments {
             self.lit_pixels += 1;
         }
     }
+}
+
+/// A pixel's energy `w L` (RGB) and mass `‖w L‖`, for solid angle `w` and radiance `rgb`: the
+/// one formula every sum over pixels uses.
+#[inline]
+pub(crate) fn pixel_energy_mass(w: f64, rgb: [f32; 3], norm: Norm) -> ([f64; 3], f64) {
+    let e = [w * rgb[0] as f64, w * rgb[1] as f64, w * rgb[2] as f64];
+    (e, norm.of(e))
 }
 
 /// What the traversal reads of a node: its cap, rectangle and children — one cache line.

@@ -31,8 +31,6 @@ pub(crate) struct Relaxer<'f, 'm> {
     /// radius are not opened): cheap, approximate cells to steer intermediate steps. Final
     /// weights and the convergence test always use exact cells.
     pub coarse: bool,
-    /// Moves applied to an [`Ownership`] (for statistics).
-    pub owned_moves: u64,
     planes_buf: Vec<u32>,
 }
 
@@ -49,9 +47,9 @@ pub(crate) fn centroid(cell: &Cell) -> Option<Vec3> {
 impl<'f, 'm> Relaxer<'f, 'm> {
     pub fn new(field: &'f PixelField<'m>, sites: Vec<Vec3>, expected: usize) -> Self {
         let n = sites.len();
-        let grid = SiteGrid::new(&sites, n);
+        let grid = SiteGrid::new(&sites);
         let rho0 = initial_rho(n.max(1));
-        Relaxer { field, sites, cells: vec![Cell::default(); n], decentration: vec![0.0; n], rho_hint: vec![rho0; n], grid, expected, cell_evals: 0, over_relaxation: 1.0, coarse: false, owned_moves: 0, planes_buf: Vec::new() }
+        Relaxer { field, sites, cells: vec![Cell::default(); n], decentration: vec![0.0; n], rho_hint: vec![rho0; n], grid, expected, cell_evals: 0, over_relaxation: 1.0, coarse: false, planes_buf: Vec::new() }
     }
 
     pub fn len(&self) -> usize {
@@ -71,7 +69,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         self.decentration.push(0.0);
         self.rho_hint.push(rho_hint);
         if self.grid.too_coarse_for(self.sites.len()) {
-            self.grid = SiteGrid::new(&self.sites, self.sites.len());
+            self.grid = SiteGrid::new(&self.sites);
         } else {
             self.grid.insert(i as u32, d);
         }
@@ -169,6 +167,17 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         self.decentration.iter().copied().fold(0.0, f64::max)
     }
 
+    /// Where a Lloyd step takes site `i` whose cell's centroid is `c`: to `c`, or over-relaxed
+    /// to `exp(ω log(c))` ([`Relaxer::over_relaxation`]).
+    fn step_towards(&self, i: usize, c: Vec3) -> Vec3 {
+        let (s, omega) = (self.sites[i], self.over_relaxation);
+        if omega == 1.0 {
+            c
+        } else {
+            crate::sphere::exp_map(s, crate::sphere::log_map(s, c) * omega)
+        }
+    }
+
     /// Moves every site of `which` whose decentration exceeds `threshold` to its centroid;
     /// returns the moved ones.
     pub fn move_to_centroids(&mut self, which: &[usize], threshold: f64) -> Vec<usize> {
@@ -176,8 +185,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         for &i in which {
             if self.decentration[i] > threshold {
                 if let Some(c) = centroid(&self.cells[i]) {
-                    let omega = self.over_relaxation;
-                    let to = if omega == 1.0 { c } else { crate::sphere::exp_map(self.sites[i], crate::sphere::log_map(self.sites[i], c) * omega) };
+                    let to = self.step_towards(i, c);
                     self.relocate(i, to);
                     moved.push(i);
                 }
@@ -251,7 +259,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
 
     /// Decentration of site `i` by the moments of `own`.
     fn owned_decentration(&self, own: &Ownership, i: usize) -> f64 {
-        owned_centroid(own, i).map_or(0.0, |c| angle_between(self.sites[i], c))
+        own.moments[i].centroid().map_or(0.0, |c| angle_between(self.sites[i], c))
     }
 
     /// Moves site `i` to `to`, keeping `own` exact; the sites whose moments changed are
@@ -261,13 +269,11 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         let old = self.shape(i, &mut old_planes);
         let from = self.sites[i];
         self.relocate(i, to);
-        // The new cell is not clipped: it lies on the new position's side of every old
-        // neighbour's bisector (fewer constraints than its own polygon), which prunes as well
-        // — the new polygon cost 13% of the time at N = 3000 and changed nothing.
-        let mv = Move { site: i as u32, old: Some((from, &old_planes)), new_planes: &old_planes, old_bound: old.bound, new_bound: None };
+        // The new cell is not clipped (see `Move::Moved`): the old neighbours' bisectors prune
+        // as well — the new polygon cost 13% of the time at N = 3000 and changed nothing.
+        let mv = Move::Moved { site: i as u32, from, old_planes: &old_planes, old_bound: old.bound };
         own.apply(self.field, &self.sites, &mv, changed);
         self.planes_buf = old_planes;
-        self.owned_moves += 1;
         self.update_owned(own, changed);
         self.decentration[i] = self.owned_decentration(own, i);
     }
@@ -278,10 +284,9 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         own.push();
         let mut planes = std::mem::take(&mut self.planes_buf);
         let new = self.shape(j, &mut planes);
-        let mv = Move { site: j as u32, old: None, new_planes: &planes, old_bound: None, new_bound: new.bound };
+        let mv = Move::Inserted { site: j as u32, planes: &planes, bound: new.bound };
         own.apply(self.field, &self.sites, &mv, changed);
         self.planes_buf = planes;
-        self.owned_moves += 1;
         self.update_owned(own, changed);
         self.decentration[j] = self.owned_decentration(own, j);
         j
@@ -318,26 +323,14 @@ impl<'f, 'm> Relaxer<'f, 'm> {
                 if self.decentration[i] <= threshold {
                     continue;
                 }
-                let Some(c) = owned_centroid(own, i) else { continue };
-                let s = self.sites[i];
-                let omega = self.over_relaxation;
-                let to = if omega == 1.0 { c } else { crate::sphere::exp_map(s, crate::sphere::log_map(s, c) * omega) };
+                let Some(c) = own.moments[i].centroid() else { continue };
+                let to = self.step_towards(i, c);
                 changed.clear();
                 self.move_owned(own, i, to, &mut changed);
                 pending.extend(changed.iter().copied());
                 pending.insert(i as u32);
             }
         }
-    }
-}
-
-/// Mass centroid of site `i`'s cell by the moments of `own` (`None` without lit pixels).
-pub(crate) fn owned_centroid(own: &Ownership, i: usize) -> Option<Vec3> {
-    let m = &own.moments[i];
-    if m.lit_pixels > 0 && m.mass > 0.0 {
-        m.mass_dir.try_normalized()
-    } else {
-        None
     }
 }
 

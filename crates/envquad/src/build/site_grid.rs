@@ -11,9 +11,10 @@ pub(crate) struct SiteGrid {
 }
 
 impl SiteGrid {
-    /// A grid holding `sites`, sized for about `expected` sites (≈2 per occupied cell).
-    pub fn new(sites: &[Vec3], expected: usize) -> Self {
-        let n = expected.max(sites.len()).max(1);
+    /// A grid holding `sites`, sized for them (≈2 per occupied cell); [`SiteGrid::too_coarse_for`]
+    /// says when to rebuild it as sites are added.
+    pub fn new(sites: &[Vec3]) -> Self {
+        let n = sites.len().max(1);
         let g = ((n as f64 / (2.0 * std::f64::consts::PI)).sqrt().ceil() as usize).clamp(1, 96);
         let mut grid = SiteGrid { g, cells: vec![Vec::new(); g * g * g], sized_for: n };
         for (i, &d) in sites.iter().enumerate() {
