@@ -43,12 +43,13 @@ pub struct BuildArgs {
     /// Worker threads (results do not depend on it) [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Cells of the Lloyd steps between insertions: auto (coarse above 4 Mi pixels, exact
-    /// below), exact (one direction at a time on an exact pixel ownership; rotating the map
-    /// rotates the rule exactly; slower on large maps), coarse (whole cells with small nodes
-    /// shared out approximately, in parallel: on 1k maps faster than exact up to N ≈ 256 and
-    /// slower at N = 3000; a rotated map gives the rotated rule to about 1e-3 rad instead of
-    /// 1e-6). The final weights are exact either way.
+    /// Cells of the Lloyd steps between insertions: auto (coarse above 4 Mi pixels; below,
+    /// exact, with the first half of the insertions steered on halvings of the map: on 1k maps
+    /// about 2× faster than exact, weights as equal to within Lloyd's spread), exact (one
+    /// direction at a time on an exact pixel ownership of the map itself throughout; rotating
+    /// the map rotates the rule exactly; slower on large maps), coarse (whole cells with small
+    /// nodes shared out approximately, in parallel; a rotated map gives the rotated rule to
+    /// about 1e-3 rad instead of 1e-6). The final weights are exact either way.
     #[arg(long, default_value = "auto", value_parser = ["auto", "exact", "coarse"])]
     pub steering: String,
     /// Tolerance of the relaxation after inserting the n-th of N directions: fixed (θ_T after
@@ -57,7 +58,8 @@ pub struct BuildArgs {
     /// less equal). The final rule meets θ_T either way.
     #[arg(long, default_value = "fixed", value_parser = ["fixed", "scaled"])]
     pub schedule: String,
-    /// Write per-n (per-round for interleaved) max weight and max decentration as CSV.
+    /// Write per-n (per-round for interleaved) max weight and max decentration as CSV
+    /// (columns in docs/FORMAT.md).
     #[arg(long)]
     pub history: Option<PathBuf>,
     /// Output rule file (JSON).

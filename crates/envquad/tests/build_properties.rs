@@ -89,11 +89,14 @@ fn constant_map_gives_near_equal_weights() {
     // Which fixed point the relaxation ends in depends on its path and varies from N to N by
     // ±0.05: with the Gauss–Seidel steps between insertions (2026-12-15) it is 1.18 here and
     // 1.13–1.27 for N = 48…96 (mean 1.19; whole-cell Jacobi steps: 1.19 here, mean 1.20; see
-    // `build::OWNED_OVER_RELAXATION`).
+    // `build::OWNED_OVER_RELAXATION`). With the first half of the insertions steered on
+    // halvings of the map (`Steering::Auto`, third session of 2026-12-15) 1.19 here, 1.14–1.25
+    // for N = 48…96 (mean 1.20; see `build::steering_levels::COARSE_TOLERANCE_PIXELS`).
     let map = common::synthetic(512, |_| [1.0, 1.0, 1.0]);
     let out = build(&map, &BuildParams { n: 64, threshold_deg: Some(0.05), max_iterations: 1000, ..Default::default() }, None).unwrap();
     let w: Vec<f64> = out.rules.rules[0].lights.iter().map(|l| l.weight_rgb[1]).collect();
     let (min, max) = (w.iter().copied().fold(f64::MAX, f64::min), w.iter().copied().fold(0.0, f64::max));
+    eprintln!("constant map: max/min = {}", max / min);
     assert!(max / min <= 1.2, "max/min = {}", max / min);
     let sum: f64 = w.iter().sum();
     assert!((sum - 4.0 * std::f64::consts::PI).abs() < 1e-9, "sum {sum}");

@@ -40,6 +40,7 @@ use super::lloyd::uniform_sphere;
 use super::output::{assemble, make_rule, rule_stats};
 use super::pyramid::PixelField;
 use super::relax::{centroid, Relaxer};
+use super::steering_levels::{coarse_levels, last_steered_on, level_for, COARSE_TOLERANCE_PIXELS};
 use super::{BuildOutput, BuildParams, HistoryRow, Progress};
 use crate::error::Result;
 use crate::random::Pcg32;
@@ -113,25 +114,145 @@ fn pick(r: &Relaxer, norm: super::Norm) -> Option<usize> {
 /// [`pick`] on the moments of `own`: the heaviest cell is recomputed exactly (its heaviest
 /// pixel is not tracked by `own`) and split if it is splittable; otherwise it is remembered
 /// as unsplittable until its pixels change, and the next heaviest is tried. On return the
-/// picked cell of `r.cells` is exact.
-fn pick_owned(r: &mut Relaxer, own: &mut Ownership, norm: super::Norm, unsplittable_at: &mut [Option<u64>]) -> Option<usize> {
+/// picked cell of `r.cells` is exact — on `fine`, the map itself, when `r` steers on a
+/// halving of it, so that its heaviest pixel and second moments, which decide whether and
+/// where it is split, are those of the map and not of 2×2 blocks.
+fn pick_owned(r: &mut Relaxer, own: &mut Ownership, norm: super::Norm, unsplittable_at: &mut [Option<u64>], fine: Option<&PixelField>) -> Option<usize> {
+    let exact = |r: &mut Relaxer, own: &mut Ownership, i: usize| match fine {
+        Some(f) => r.cells[i] = r.cell_on(f, i),
+        None => {
+            r.compute(&[i]);
+            // The fresh sums replace the running ones (same pixels; no accumulated rounding).
+            own.moments[i] = Sums::of(&r.cells[i].m);
+        }
+    };
     // Heavier first; among equal weights the lower index, as in `pick`.
     let heavier = |own: &Ownership, a: usize, b: usize| norm.of(own.moments[a].energy_rgb).total_cmp(&norm.of(own.moments[b].energy_rgb)).then(b.cmp(&a));
     loop {
         let best = (0..r.len()).filter(|&i| unsplittable_at[i] != Some(own.version[i])).max_by(|&a, &b| heavier(own, a, b));
         let Some(i) = best else { break };
-        r.compute(&[i]);
-        // The fresh sums replace the running ones (same pixels; no accumulated rounding).
-        own.moments[i] = Sums::of(&r.cells[i].m);
+        exact(r, own, i);
         if splittable(&r.cells[i]) {
             return Some(i);
         }
         unsplittable_at[i] = Some(own.version[i]);
     }
     let i = (0..r.len()).filter(|&i| own.moments[i].lit_pixels >= 2).max_by(|&a, &b| heavier(own, a, b))?;
-    r.compute(&[i]);
-    own.moments[i] = Sums::of(&r.cells[i].m);
+    exact(r, own, i);
     Some(i)
+}
+
+/// What the insertions of every steering level share: parameters, counters, history.
+struct Growth<'a> {
+    p: &'a BuildParams,
+    theta: f64,
+    norm: super::Norm,
+    progress: Option<&'a (dyn Fn(Progress) + Sync)>,
+    history: &'a mut Vec<HistoryRow>,
+    dominated_splits: usize,
+    local_rounds: usize,
+    /// Whole-cell evaluations and ownership moves on coarser levels.
+    coarse_cell_evals: u64,
+    coarse_moves: u64,
+    /// The halving (0: the map itself) the current relaxer works on.
+    level: u32,
+    /// The map itself while steering on a halving of it.
+    fine: Option<&'a PixelField<'a>>,
+}
+
+impl Growth<'_> {
+    /// Largest weight of the current rule.
+    fn max_weight(&self, r: &Relaxer, own: &Option<Ownership>) -> f64 {
+        match own {
+            Some(o) => o.moments.iter().map(|m| self.norm.of(m.energy_rgb)).fold(0.0, f64::max),
+            None => r.cells.iter().map(|c| self.norm.of(c.m.energy_rgb)).fold(0.0, f64::max),
+        }
+    }
+
+    /// The tolerance of the Lloyd steps on `field` after the insertion of the `n`-th direction:
+    /// the schedule's, and on a halving at least [`COARSE_TOLERANCE_PIXELS`] of its pixel height.
+    fn tolerance(&self, field: &PixelField, n: usize) -> f64 {
+        let theta_n = self.p.schedule.threshold_at(self.theta, n, self.p.n);
+        if self.level == 0 {
+            theta_n
+        } else {
+            theta_n.max(COARSE_TOLERANCE_PIXELS * std::f64::consts::PI / field.map().height() as f64)
+        }
+    }
+
+    fn push_history(&mut self, r: &Relaxer, own: &Option<Ownership>, iteration: usize) -> f64 {
+        let mw = self.max_weight(r, own);
+        self.history.push(HistoryRow {
+            n: r.len(),
+            iteration,
+            max_weight: mw,
+            max_decentration_deg: r.max_decentration().to_degrees(),
+            composite_max_weight: None,
+            composite_max_decentration_deg: None,
+            steering_level: self.level,
+        });
+        mw
+    }
+
+    /// Inserts directions (each next to the heaviest light, then relaxed locally) until `r`
+    /// has `until` of them or no cell can be split.
+    fn grow(&mut self, r: &mut Relaxer, own: &mut Option<Ownership>, unsplittable_at: &mut Vec<Option<u64>>, until: usize) {
+        let field = r.field;
+        let mut changed = Vec::new();
+        while r.len() < until {
+            if let Some(o) = own.as_mut().filter(|o| !o.is_flat() && Ownership::flat_pays(field, r.len())) {
+                o.flatten(field);
+            }
+            let picked = match own {
+                Some(o) => pick_owned(r, o, self.norm, unsplittable_at, self.fine),
+                None => pick(r, self.norm),
+            };
+            let Some(i) = picked else { break };
+            if !splittable(&r.cells[i]) {
+                self.dominated_splits += 1;
+            }
+            let (old_dir, new_dir) = split_directions(&r.cells[i], r.sites[i]);
+            r.over_relaxation = if own.is_some() { super::OWNED_OVER_RELAXATION } else { super::LOCAL_OVER_RELAXATION };
+            let theta_n = self.tolerance(field, r.len() + 1);
+            let rounds = match own {
+                Some(o) => {
+                    changed.clear();
+                    r.move_owned(o, i, old_dir, &mut changed);
+                    let j = r.insert_owned(o, new_dir, i, &mut changed);
+                    unsplittable_at.push(None);
+                    changed.extend([i as u32, j as u32]);
+                    r.relax_owned(o, &changed, theta_n, self.p.max_iterations).0
+                }
+                None => {
+                    r.relocate(i, old_dir);
+                    let j = r.push_near(new_dir, i);
+                    r.relax_local(&[i, j], theta_n, self.p.max_iterations).0
+                }
+            };
+            r.over_relaxation = 1.0;
+            self.local_rounds += rounds;
+            let mw = self.push_history(r, own, rounds);
+            if let Some(f) = self.progress {
+                f(Progress { n: r.len(), target: self.p.n, max_weight: mw });
+            }
+        }
+    }
+
+    /// A relaxer and an exact ownership on `field` for the directions `sites` of a coarser
+    /// level, relaxed there to the tolerance for their number — by plain Lloyd steps (no
+    /// over-relaxation): the change of map moves each centroid by a fraction of a coarse
+    /// pixel, a correction to follow, not a path to speed up (and a rule of one direction
+    /// then lands exactly on the map's centroid, as without halvings).
+    fn refine<'f, 'm>(&mut self, field: &'f PixelField<'m>, sites: Vec<Vec3>) -> (Relaxer<'f, 'm>, Ownership) {
+        let n = sites.len();
+        let mut r = Relaxer::new(field, sites, self.p.n);
+        let mut own = Ownership::from_sites(field, &r.sites);
+        let all: Vec<u32> = (0..n as u32).collect();
+        r.update_owned(&own, &all);
+        let theta_n = self.tolerance(field, n);
+        self.local_rounds += r.relax_owned(&mut own, &all, theta_n, self.p.max_iterations).0;
+        (r, own)
+    }
 }
 
 /// Runs the incremental scheme and returns the relaxer holding the final, exact cells.
@@ -146,100 +267,94 @@ pub(crate) fn relax_incremental<'f, 'm>(
     let mut rng = Pcg32::new(p.seed, 0);
     // Drawn in the map's own frame, so that rotating the map rotates the rule.
     let first = field.map().world_from_env.apply(uniform_sphere(&mut rng));
-    let mut r = Relaxer::new(field, vec![first], p.n);
     // On large maps (or when asked) insertions are relaxed on coarse (approximate) cells; the
     // final pass below is exact either way. See `COARSE_STEERING_MIN_PIXELS` and `Steering`.
-    r.coarse = p.steering.is_coarse_for(field.map().width() * field.map().height());
+    let coarse = p.steering.is_coarse_for(field.map().width() * field.map().height());
     // Exact steering moves one site at a time on an exact pixel ownership. An interleaved
     // rule's initial rule (N = 32 by default, cells of 16 000 pixels and more) keeps the
     // whole-cell steps, in parallel: faster for such large cells (0.16–0.24 s against
     // 0.17–0.25 s for 16 × 32), and their end states made better composites — composite max
     // weight on st_fagans_interior, M = 16, N = 32, seeds 1–6: 0.12–0.19 (mean 0.160) against
     // 0.16–0.22 (mean 0.198) from the ownership steps (2026-12-15).
-    let mut own = (!r.coarse && p.method != super::Method::Interleaved).then(|| Ownership::new(field));
-    let max_weight = |r: &Relaxer, own: &Option<Ownership>| match own {
-        Some(o) => o.moments.iter().map(|m| norm.of(m.energy_rgb)).fold(0.0, f64::max),
-        None => r.cells.iter().map(|c| norm.of(c.m.energy_rgb)).fold(0.0, f64::max),
-    };
-    let first_iters = match &mut own {
-        Some(o) => {
-            r.update_owned(o, &[0]);
-            r.relax_owned(o, &[0], theta, p.max_iterations).0
-        }
-        None => r.relax_global(theta, p.max_iterations).0,
-    };
-    history.push(HistoryRow {
-        n: 1,
-        iteration: first_iters,
-        max_weight: max_weight(&r, &own),
-        max_decentration_deg: r.max_decentration().to_degrees(),
-        composite_max_weight: None,
-        composite_max_decentration_deg: None,
-    });
-    let mut dominated_splits = 0usize;
-    let mut local_rounds = 0usize;
+    let owned = !coarse && p.method != super::Method::Interleaved;
+    // Early insertions of the ownership steps are steered on halvings of the map
+    // (`steering_levels`); the maps and their pyramids are built only as far as N needs them.
+    let level_maps = if owned && p.steering == super::Steering::Auto { coarse_levels(field.map()) } else { Vec::new() };
+    let mut pixels = vec![field.map().width() * field.map().height()];
+    pixels.extend(level_maps.iter().map(|m| m.width() * m.height()));
+    let start_level = level_for(&pixels, 1);
+    let mut g = Growth { p, theta, norm, progress, history, dominated_splits: 0, local_rounds: 0, coarse_cell_evals: 0, coarse_moves: 0, level: start_level as u32, fine: Some(field) };
     // Per site: the ownership version at which its cell was found unsplittable.
     let mut unsplittable_at: Vec<Option<u64>> = vec![None];
-    let mut changed = Vec::new();
-    while r.len() < p.n {
-        let picked = match &mut own {
-            Some(o) => pick_owned(&mut r, o, norm, &mut unsplittable_at),
-            None => pick(&r, norm),
-        };
-        let Some(i) = picked else { break };
-        if !splittable(&r.cells[i]) {
-            dominated_splits += 1;
+    let mut sites = vec![first];
+    for level in (1..=start_level).rev() {
+        // The last n this level steers (`last_steered_on`); a level with nothing to insert is
+        // skipped (the first level used relaxes the first direction).
+        let until = last_steered_on(&pixels, level, p.n);
+        if until <= sites.len() {
+            continue;
         }
-        let (old_dir, new_dir) = split_directions(&r.cells[i], r.sites[i]);
-        r.over_relaxation = if own.is_some() { super::OWNED_OVER_RELAXATION } else { super::LOCAL_OVER_RELAXATION };
-        let theta_n = p.schedule.threshold_at(theta, r.len() + 1, p.n);
-        let rounds = match &mut own {
-            Some(o) => {
-                changed.clear();
-                r.move_owned(o, i, old_dir, &mut changed);
-                let j = r.insert_owned(o, new_dir, i, &mut changed);
-                unsplittable_at.push(None);
-                changed.extend([i as u32, j as u32]);
-                r.relax_owned(o, &changed, theta_n, p.max_iterations).0
-            }
-            None => {
-                r.relocate(i, old_dir);
-                let j = r.push_near(new_dir, i);
-                r.relax_local(&[i, j], theta_n, p.max_iterations).0
-            }
+        let lf = PixelField::new(&level_maps[level - 1], norm);
+        g.level = level as u32;
+        let (mut r, mut own) = if g.history.is_empty() {
+            let mut r = Relaxer::new(&lf, sites.clone(), p.n);
+            let mut own = Ownership::new(&lf);
+            r.update_owned(&own, &[0]);
+            let iters = r.relax_owned(&mut own, &[0], theta, p.max_iterations).0;
+            let own = Some(own);
+            g.push_history(&r, &own, iters);
+            (r, own)
+        } else {
+            let (r, own) = g.refine(&lf, sites.clone());
+            (r, Some(own))
         };
-        r.over_relaxation = 1.0;
-        local_rounds += rounds;
-        let mw = max_weight(&r, &own);
-        history.push(HistoryRow {
-            n: r.len(),
-            iteration: rounds,
-            max_weight: mw,
-            max_decentration_deg: r.max_decentration().to_degrees(),
-            composite_max_weight: None,
-            composite_max_decentration_deg: None,
-        });
-        if let Some(f) = progress {
-            f(Progress { n: r.len(), target: p.n, max_weight: mw });
-        }
+        unsplittable_at = vec![None; r.len()];
+        g.grow(&mut r, &mut own, &mut unsplittable_at, until);
+        g.coarse_cell_evals += r.cell_evals;
+        g.coarse_moves += own.as_ref().map_or(0, Ownership::moves);
+        sites = r.sites;
     }
+    g.level = 0;
+    g.fine = None;
+    let (mut r, mut own) = if g.history.is_empty() {
+        let mut r = Relaxer::new(field, sites, p.n);
+        r.coarse = coarse;
+        let mut own = owned.then(|| Ownership::new(field));
+        let first_iters = match &mut own {
+            Some(o) => {
+                r.update_owned(o, &[0]);
+                r.relax_owned(o, &[0], theta, p.max_iterations).0
+            }
+            None => r.relax_global(theta, p.max_iterations).0,
+        };
+        g.push_history(&r, &own, first_iters);
+        (r, own)
+    } else {
+        let (r, own) = g.refine(field, sites);
+        unsplittable_at = vec![None; r.len()];
+        (r, Some(own))
+    };
+    g.grow(&mut r, &mut own, &mut unsplittable_at, p.n);
     r.coarse = false;
     let (polish_iters, converged) = r.polish(theta, p.max_iterations);
-    if let Some(last) = history.last_mut() {
-        last.max_weight = max_weight(&r, &None);
+    let final_max_weight = g.max_weight(&r, &None);
+    if let Some(last) = g.history.last_mut() {
+        last.max_weight = final_max_weight;
         last.max_decentration_deg = r.max_decentration().to_degrees();
+        last.steering_level = 0;
     }
     let mut stats = serde_json::Map::new();
-    stats.insert("local_rounds".into(), json!(local_rounds));
+    stats.insert("local_rounds".into(), json!(g.local_rounds));
     stats.insert("final_global_iterations".into(), json!(polish_iters));
     stats.insert("converged".into(), json!(converged));
-    stats.insert("dominated_splits".into(), json!(dominated_splits));
+    stats.insert("dominated_splits".into(), json!(g.dominated_splits));
     stats.insert(
         "unsplittable_cells".into(),
         json!(r.cells.iter().filter(|c| !splittable(c)).count()),
     );
-    stats.insert("cell_evaluations".into(), json!(r.cell_evals));
-    stats.insert("ownership_moves".into(), json!(own.as_ref().map_or(0, Ownership::moves)));
+    stats.insert("cell_evaluations".into(), json!(r.cell_evals + g.coarse_cell_evals));
+    stats.insert("ownership_moves".into(), json!(own.as_ref().map_or(0, Ownership::moves) + g.coarse_moves));
+    stats.insert("steering_levels".into(), json!(start_level));
     (r, stats)
 }
 

@@ -62,6 +62,7 @@ pub(crate) fn build_interleaved(field: &PixelField, p: &BuildParams, progress: O
             max_decentration_deg: sep_dec.to_degrees(),
             composite_max_weight: Some(comp_w),
             composite_max_decentration_deg: Some(comp_dec.to_degrees()),
+            steering_level: 0,
         });
         round_stats.push(json!({
             "round": k,

@@ -39,6 +39,7 @@ pub(crate) fn build_lloyd(field: &PixelField, p: &BuildParams, progress: Option<
             max_decentration_deg: r.max_decentration().to_degrees(),
             composite_max_weight: None,
             composite_max_decentration_deg: None,
+            steering_level: 0,
         });
         if let Some(f) = progress {
             f(Progress { n: p.n, target: p.n, max_weight: max_w });

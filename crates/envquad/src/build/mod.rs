@@ -16,6 +16,7 @@
 //! - [`Method::MedianCut`]: Debevec 2005 ([`median_cut`]).
 //! - [`Method::VarianceMin`]: Viriyothai & Debevec 2009 ([`variance_min`]).
 
+mod cap_rows;
 pub mod cell;
 pub mod incremental;
 pub mod interleaved;
@@ -31,6 +32,7 @@ pub mod regions;
 mod relax;
 mod sat;
 mod site_grid;
+pub mod steering_levels;
 pub mod variance_min;
 
 pub use norm::Norm;
@@ -165,11 +167,15 @@ impl Schedule {
 /// ≤ θ_T, so the weights and the convergence test are exact whatever is chosen.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Steering {
-    /// [`Steering::Coarse`] on maps above [`incremental::COARSE_STEERING_MIN_PIXELS`],
-    /// [`Steering::Exact`] below (every shared 1k map).
+    /// [`Steering::Coarse`] on maps above [`incremental::COARSE_STEERING_MIN_PIXELS`]; below
+    /// (every shared 1k map), [`Steering::Exact`]'s steps, but the first half of the
+    /// insertions steered on halvings of the map ([`steering_levels`]): on the shared
+    /// 1024×512 maps 2.4–2.7× faster at N = 256 and 1.2–2.6× at N = 3000 than `Exact`
+    /// (docs/PERFORMANCE.md), max-weight ratios within the spread of Lloyd's fixed points
+    /// (mean over N = 40…512 and five maps 1.30 against 1.28).
     #[default]
     Auto,
-    /// Exact cells throughout: rotating the map rotates the rule to about 1e-6 rad.
+    /// Exact cells of the map itself throughout: rotating the map rotates the rule to about 1e-6 rad.
     Exact,
     /// Coarse cells between insertions on any map (see
     /// [`incremental::COARSE_STEERING_MIN_PIXELS`]): about 2× faster on 1024×512 maps at
@@ -280,22 +286,27 @@ pub struct HistoryRow {
     pub composite_max_weight: Option<f64>,
     /// Interleaved only: largest decentration in the composite tessellation, degrees.
     pub composite_max_decentration_deg: Option<f64>,
+    /// The map the row was measured on: 0 for the map itself, ℓ for the map halved ℓ times
+    /// (the incremental scheme steers its early insertions on halvings, see
+    /// [`steering_levels::STEERING_PIXELS_PER_CELL`]).
+    pub steering_level: u32,
 }
 
 impl HistoryRow {
     /// CSV header matching [`HistoryRow::csv`].
-    pub const CSV_HEADER: &'static str = "n,iteration,max_weight,max_decentration_deg,composite_max_weight,composite_max_decentration_deg";
+    pub const CSV_HEADER: &'static str = "n,iteration,max_weight,max_decentration_deg,composite_max_weight,composite_max_decentration_deg,steering_level";
     /// One CSV line (no newline).
     pub fn csv(&self) -> String {
         let opt = |v: Option<f64>| v.map(|x| format!("{x:.9e}")).unwrap_or_default();
         format!(
-            "{},{},{:.9e},{:.9e},{},{}",
+            "{},{},{:.9e},{:.9e},{},{},{}",
             self.n,
             self.iteration,
             self.max_weight,
             self.max_decentration_deg,
             opt(self.composite_max_weight),
-            opt(self.composite_max_decentration_deg)
+            opt(self.composite_max_decentration_deg),
+            self.steering_level
         )
     }
 }

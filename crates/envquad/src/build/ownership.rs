@@ -25,6 +25,7 @@
 //! scratch at the end). Pixel counts are integers and stay exact: a cell whose lit-pixel
 //! count is zero has no mass, whatever rounding left in its float sums.
 
+use super::cap_rows::{clip_run, enclosing_cap, for_each_run, PolarCap};
 use super::cell::{may_meet, Cap};
 use super::pyramid::{pixel_energy_mass, Moments, Node, PixelField};
 use crate::sphere::Vec3;
@@ -38,8 +39,12 @@ const EPS: f64 = 1e-12;
 
 /// Pixel owners and per-site moments.
 pub(crate) struct Ownership {
+    /// Node labels (empty once flat).
     node_owner: Vec<u32>,
+    /// Owners of the pixels of mixed leaves; once flat, of every pixel.
     pixel_owner: Vec<u32>,
+    /// Whether every pixel carries its owner (see [`Ownership::flatten`]).
+    flat: bool,
     /// Sums over each site's pixels.
     pub moments: Vec<Sums>,
     /// The number of the last move that changed each site's pixels, so that callers can
@@ -125,9 +130,10 @@ impl Sums {
 pub(crate) enum Move<'a> {
     /// `site` moved from `from`. `old_planes` are the bisectors of its cell before the move (its
     /// natural neighbours), `old_bound` a cap holding that cell (`None`: do not prune). The new
-    /// cell needs no polygon: it lies on the new direction's side of every other site's
-    /// bisector, in particular of the old neighbours'.
-    Moved { site: u32, from: Vec3, old_planes: &'a [u32], old_bound: Option<Cap> },
+    /// cell needs no polygon on the pyramid: it lies on the new direction's side of every
+    /// other site's bisector, in particular of the old neighbours'. A flat ownership scans
+    /// pixels instead and needs `new_bound`, a cap holding the new cell (`None`: scan all).
+    Moved { site: u32, from: Vec3, old_planes: &'a [u32], old_bound: Option<Cap>, new_bound: Option<Cap> },
     /// `site` was just inserted and owns nothing yet; `planes` bound its cell and `bound` holds it.
     Inserted { site: u32, planes: &'a [u32], bound: Option<Cap> },
 }
@@ -138,7 +144,90 @@ impl Ownership {
         let mut node_owner = vec![NONE; field.nodes.len()];
         node_owner[0] = if field.nodes[0].valid { 0 } else { NONE };
         let (w, h) = (field.map().width(), field.map().height());
-        Ownership { node_owner, pixel_owner: vec![0; w * h], moments: vec![Sums::of(&field.total)], version: vec![0], moves: 0 }
+        Ownership { node_owner, pixel_owner: vec![0; w * h], flat: false, moments: vec![Sums::of(&field.total)], version: vec![0], moves: 0 }
+    }
+
+    /// The exact ownership of `sites` (each pixel to the largest dot product, ties to the
+    /// lower index), built top-down: a node keeps only the sites that can beat every other
+    /// on some point of its cap, is labelled when one is left, and a leaf with several
+    /// decides pixel by pixel.
+    pub fn from_sites(field: &PixelField, sites: &[Vec3]) -> Self {
+        let (w, h) = (field.map().width(), field.map().height());
+        let n = sites.len();
+        let mut own = Ownership { node_owner: vec![NONE; field.nodes.len()], pixel_owner: vec![0; w * h], flat: false, moments: vec![Sums::default(); n], version: vec![0; n], moves: 0 };
+        let all: Vec<u32> = (0..n as u32).collect();
+        own.label(field, sites, 0, &all);
+        own
+    }
+
+    /// [`Ownership::from_sites`] below node `ni`, for the sites `cand` (ascending) that may own
+    /// some of its pixels; returns the node's label.
+    fn label(&mut self, field: &PixelField, sites: &[Vec3], ni: usize, cand: &[u32]) -> u32 {
+        let node = field.nodes[ni];
+        if !node.valid || cand.is_empty() {
+            self.node_owner[ni] = NONE;
+            return NONE;
+        }
+        // Bounds of d·ω_j over the node's cap (angle a to its centre, radius r): cos(a + r)
+        // and cos(max(a − r, 0)). A site whose upper bound is below another's lower bound
+        // (by far more than rounding) owns none of the node.
+        let (cr, sr) = (node.cos_r, node.sin_r);
+        let bounds = |j: u32| {
+            let c = node.center.dot(sites[j as usize]);
+            let s = (1.0 - c * c).max(0.0).sqrt();
+            let lower = if c >= -cr { c * cr - s * sr } else { -1.0 };
+            let upper = if c <= cr { c * cr + s * sr } else { 1.0 };
+            (lower, upper)
+        };
+        let best_lower = cand.iter().map(|&j| bounds(j).0).fold(-1.0, f64::max);
+        let kept: Vec<u32> = cand.iter().copied().filter(|&j| bounds(j).1 >= best_lower - EPS).collect();
+        if kept.len() == 1 {
+            let o = kept[0];
+            self.moments[o as usize].add(&Sums::of(&field.moments[ni]));
+            self.node_owner[ni] = o;
+            return o;
+        }
+        let label = if node.child_count == 0 {
+            let w = field.map().width();
+            let mut common = NONE;
+            let mut pixels = Vec::with_capacity(16);
+            field.for_each_pixel_xy(&node, |x, y, d, sr, rgb| {
+                let mut best = kept[0];
+                let mut bv = d.dot(sites[best as usize]);
+                for &j in &kept[1..] {
+                    let dj = d.dot(sites[j as usize]);
+                    if dj > bv {
+                        best = j;
+                        bv = dj;
+                    }
+                }
+                pixels.push((y * w + x, best, d, sr, rgb));
+                common = match common {
+                    NONE => best,
+                    a if a == best => a,
+                    _ => MIXED,
+                };
+            });
+            for (idx, o, d, sr, rgb) in pixels {
+                self.pixel_owner[idx] = o;
+                self.moments[o as usize].add_pixel(d, sr, rgb, field.norm());
+            }
+            common
+        } else {
+            let mut common = NONE;
+            for ch in node.first_child as usize..node.first_child as usize + node.child_count as usize {
+                let l = self.label(field, sites, ch, &kept);
+                common = match (common, l) {
+                    (_, NONE) => common,
+                    (NONE, l) => l,
+                    (a, l) if a == l => a,
+                    _ => MIXED,
+                };
+            }
+            common
+        };
+        self.node_owner[ni] = label;
+        label
     }
 
     /// Registers a new site (owning nothing until it is applied as a move).
@@ -152,16 +241,95 @@ impl Ownership {
     pub fn apply(&mut self, field: &PixelField, sites: &[Vec3], mv: &Move, changed: &mut Vec<u32>) {
         self.moves += 1;
         let stamp = self.moves;
-        let unit = |from: Vec3, planes: &[u32]| planes.iter().map(|&j| (from - sites[j as usize]).normalized()).collect::<Vec<_>>();
-        let (site, old_planes, old, new_bound, new_planes) = match *mv {
-            Move::Moved { site, from, old_planes, old_bound } => (site, old_planes, Some((unit(from, old_planes), old_bound)), None, old_planes),
-            Move::Inserted { site, planes, bound } => (site, &[][..], None, bound, planes),
+        let (site, old_planes) = match *mv {
+            Move::Moved { site, old_planes, .. } => (site, old_planes),
+            Move::Inserted { site, .. } => (site, &[][..]),
         };
         let b = sites[site as usize];
-        let new_cut = unit(b, new_planes);
-        let old_dirs = old_planes.iter().map(|&j| sites[j as usize]).collect();
-        let mut t = Traversal { field, sites, k: site, b, own: self, changed, stamp, new_cut, new_bound, old, old_planes, old_dirs };
+        let old_dirs: Vec<Vec3> = old_planes.iter().map(|&j| sites[j as usize]).collect();
+        // A pixel nearer to b than half the angle from b to its nearest old neighbour stays
+        // k's: its angle to every neighbour exceeds that half (triangle inequality). The
+        // margin keeps the two dot products apart by far more than their rounding.
+        let nearest_cos = old_dirs.iter().map(|d| d.dot(b)).fold(-1.0, f64::max);
+        let k_safe_cos = if old_dirs.is_empty() { f64::INFINITY } else { (0.5 * (1.0 + nearest_cos)).max(0.0).sqrt() + 1e-12 };
+        let mut t = Traversal {
+            field,
+            sites,
+            k: site,
+            b,
+            own: self,
+            changed,
+            stamp,
+            new_cut: Vec::new(),
+            new_bound: None,
+            old: None,
+            old_planes,
+            old_dirs,
+            k_safe_cos,
+        };
+        if t.own.flat {
+            let scan = match *mv {
+                Move::Moved { old_bound: Some(a), new_bound: Some(n), .. } => enclosing_cap(a, n),
+                Move::Moved { .. } => None,
+                Move::Inserted { bound, .. } => bound,
+            };
+            t.scan(scan);
+            return;
+        }
+        let unit = |from: Vec3, planes: &[u32]| planes.iter().map(|&j| (from - sites[j as usize]).normalized()).collect::<Vec<_>>();
+        let new_planes = match *mv {
+            Move::Moved { from, old_planes, old_bound, .. } => {
+                t.old = Some((unit(from, old_planes), old_bound));
+                old_planes
+            }
+            Move::Inserted { planes, bound, .. } => {
+                t.new_bound = bound;
+                planes
+            }
+        };
+        t.new_cut = unit(b, new_planes);
         t.visit(0);
+    }
+
+    /// Whether [`Ownership::flatten`] pays for `field` with `sites` sites: on lat-long maps once
+    /// a mean cell has at most [`FLAT_MAX_CELL_PIXELS`] pixels.
+    pub fn flat_pays(field: &PixelField, sites: usize) -> bool {
+        let pixels = field.map().width() * field.map().height();
+        field.latlong_tables().is_some() && pixels <= FLAT_MAX_CELL_PIXELS * sites.max(1)
+    }
+
+    /// Whether every pixel carries its owner.
+    pub fn is_flat(&self) -> bool {
+        self.flat
+    }
+
+    /// Gives every pixel its owner and drops the node labels: from now on a move scans the
+    /// pixels of a cap holding the old and the new cell, row by row ([`for_each_run`]), and
+    /// decides each by the same exact test. For small cells that is several times cheaper than
+    /// descending the pyramid from its root, for large ones far dearer (it cannot hand over
+    /// whole nodes), hence [`Ownership::flat_pays`]. Lat-long maps only.
+    pub fn flatten(&mut self, field: &PixelField) {
+        assert!(field.latlong_tables().is_some(), "a flat ownership scans lat-long rows");
+        if self.flat {
+            return;
+        }
+        let w = field.map().width();
+        let mut stack = vec![0usize];
+        while let Some(ni) = stack.pop() {
+            let n = &field.nodes[ni];
+            match self.node_owner[ni] {
+                MIXED if n.child_count > 0 => stack.extend(n.first_child as usize..n.first_child as usize + n.child_count as usize),
+                // A mixed leaf's pixels carry their owners already.
+                MIXED => {}
+                label => {
+                    for y in n.y0 as usize..n.y1 as usize {
+                        self.pixel_owner[y * w + n.x0 as usize..y * w + n.x1 as usize].fill(label);
+                    }
+                }
+            }
+        }
+        self.node_owner = Vec::new();
+        self.flat = true;
     }
 
     /// Number of changes applied so far.
@@ -173,6 +341,9 @@ impl Ownership {
     #[cfg(test)]
     pub fn owner_of(&self, field: &PixelField, x: u32, y: u32) -> Option<u32> {
         field.direction(x as usize, y as usize)?;
+        if self.flat {
+            return Some(self.pixel_owner[y as usize * field.map().width() + x as usize]);
+        }
         let mut ni = 0usize;
         loop {
             let n = &field.nodes[ni];
@@ -213,7 +384,21 @@ struct Traversal<'a, 'f, 'm> {
     /// The old neighbours and their directions, contiguous (empty for an insertion).
     old_planes: &'a [u32],
     old_dirs: Vec<Vec3>,
+    /// A pixel of k whose dot product with `b` exceeds this stays k's (see [`Ownership::apply`]).
+    k_safe_cos: f64,
 }
+
+/// Pixel transfers summed per (from, to) pair: a leaf or a scan rarely has more than a few
+/// pairs, and each site's running sums are touched once per pair, not per pixel.
+#[derive(Default)]
+struct Transfers {
+    pairs: [(u32, u32, Sums); 4],
+    len: usize,
+}
+
+/// The number of pixels of a mean cell below which a flat ownership is used
+/// ([`Ownership::flat_pays`]).
+pub(crate) const FLAT_MAX_CELL_PIXELS: usize = 1024;
 
 /// True when `node`'s cap lies wholly on the positive side of plane `n`.
 #[inline]
@@ -251,6 +436,18 @@ impl Traversal<'_, '_, '_> {
         }
     }
 
+    /// Can `node` hold a pixel of k's new cell?
+    #[inline]
+    fn may_hold_new(&self, node: &Node) -> bool {
+        self.new_bound.as_ref().is_none_or(|c| may_meet(node, c)) && !self.new_cut.iter().any(|&n| wholly_outside(node, n))
+    }
+
+    /// Can `node` hold a pixel of k's old cell?
+    #[inline]
+    fn may_hold_old(&self, node: &Node) -> bool {
+        self.old.as_ref().is_some_and(|(cut, bound)| bound.as_ref().is_none_or(|c| may_meet(node, c)) && !cut.iter().any(|&n| wholly_outside(node, n)))
+    }
+
     /// Updates node `ni`'s pixels; returns its new label.
     fn visit(&mut self, ni: usize) -> u32 {
         let node = &self.field.nodes[ni];
@@ -259,15 +456,10 @@ impl Traversal<'_, '_, '_> {
         }
         let k = self.k;
         let label = self.own.node_owner[ni];
-        // Can the node hold a pixel of k's new cell, or of its old one?
-        let in_new = self.new_bound.as_ref().is_none_or(|c| may_meet(node, c)) && !self.new_cut.iter().any(|&n| wholly_outside(node, n));
-        let in_old = (label == k || label == MIXED)
-            && self.old.as_ref().is_some_and(|(cut, bound)| bound.as_ref().is_none_or(|c| may_meet(node, c)) && !cut.iter().any(|&n| wholly_outside(node, n)));
-        if !in_new && !in_old {
-            return label;
-        }
+        // The cheapest test that settles the node first: one plane for another site's node,
+        // k's new region for k's own, both cells' regions only for a mixed node.
         if label != MIXED && label != k {
-            // Only k can take pixels from their owner o.
+            // Only k can take pixels from their owner o: those on b's side of their bisector.
             let v = (self.b - self.sites[label as usize]).normalized();
             if wholly_outside(node, v) {
                 return label;
@@ -277,9 +469,16 @@ impl Traversal<'_, '_, '_> {
                 self.own.node_owner[ni] = k;
                 return k;
             }
-        } else if label == k && self.new_cut.iter().all(|&n| wholly_inside(node, n)) {
-            // k keeps the node: it is on k's side of every old neighbour's bisector.
-            return k;
+            if !self.may_hold_new(node) {
+                return label;
+            }
+        } else if label == k {
+            // k keeps the node if it is on k's side of every old neighbour's bisector.
+            if self.new_cut.iter().all(|&n| wholly_inside(node, n)) {
+                return k;
+            }
+        } else if !self.may_hold_new(node) && !self.may_hold_old(node) {
+            return label;
         }
         if node.child_count == 0 {
             let l = self.leaf(ni, label);
@@ -307,22 +506,67 @@ impl Traversal<'_, '_, '_> {
         common
     }
 
-    /// Pixel by pixel, with exactly the oracle's comparison; returns the leaf's new label.
+    /// The new owner of a pixel at `d` owned by `o`: exactly the oracle's comparison (largest
+    /// dot product, ties to the lower index) among the sites that can take it.
+    #[inline]
+    fn judge(&self, d: Vec3, o: u32) -> u32 {
+        let (k, dk) = (self.k, d.dot(self.b));
+        if o != k {
+            // Only k can take a pixel from its owner o.
+            return if self.k_beats(dk, d.dot(self.sites[o as usize]), o) { k } else { o };
+        }
+        if dk > self.k_safe_cos {
+            return k;
+        }
+        // k's pixel goes to the nearest of b and k's old neighbours.
+        let (mut best, mut bv) = (k, dk);
+        for (&j, &dir) in self.old_planes.iter().zip(&self.old_dirs) {
+            let dj = d.dot(dir);
+            if dj > bv || (dj == bv && j < best) {
+                best = j;
+                bv = dj;
+            }
+        }
+        best
+    }
+
+    /// Notes that the pixel at `d` (solid angle `sr`, radiance `rgb`) passes from `from` to `to`.
+    #[inline]
+    fn record(&mut self, tr: &mut Transfers, from: u32, to: u32, d: Vec3, sr: f64, rgb: [f32; 3]) {
+        let slot = match tr.pairs[..tr.len].iter().position(|e| e.0 == from && e.1 == to) {
+            Some(p) => p,
+            None => {
+                if tr.len == tr.pairs.len() {
+                    self.flush(tr);
+                }
+                tr.pairs[tr.len] = (from, to, Sums::default());
+                tr.len += 1;
+                tr.len - 1
+            }
+        };
+        tr.pairs[slot].2.add_pixel(d, sr, rgb, self.field.norm());
+    }
+
+    /// Applies the summed transfers and empties `tr`.
+    fn flush(&mut self, tr: &mut Transfers) {
+        for (from, to, m) in &tr.pairs[..tr.len] {
+            self.own.moments[*from as usize].sub(m);
+            self.own.moments[*to as usize].add(m);
+            self.note(*from, *to);
+        }
+        tr.len = 0;
+    }
+
+    /// Pixel by pixel ([`Traversal::judge`]); returns the leaf's new label.
     fn leaf(&mut self, ni: usize, label: u32) -> u32 {
         let field = self.field;
         let node = field.nodes[ni];
-        let norm = field.norm();
         let map = field.map();
         let w = map.width();
         let (rot, identity) = (&map.world_from_env, map.world_from_env.is_identity());
         let tables = field.latlong_tables();
-        let k = self.k;
-        let b = self.b;
         let mut common = NONE;
-        // The pixels changing hands, summed per (from, to) pair: a leaf rarely has more than
-        // two pairs, and each site's running sums are touched once per pair, not per pixel.
-        let mut deltas: [(u32, u32, Sums); 4] = [(NONE, NONE, Sums::default()); 4];
-        let mut pairs = 0usize;
+        let mut tr = Transfers::default();
         for y in node.y0 as usize..node.y1 as usize {
             let row = &map.image.data[y * w..(y + 1) * w];
             let (st, ct, row_sr) = match tables {
@@ -342,38 +586,9 @@ impl Traversal<'_, '_, '_> {
                     },
                 };
                 let o = if label == MIXED { self.own.pixel_owner[idx] } else { label };
-                let dk = d.dot(b);
-                let new = if o != k {
-                    if self.k_beats(dk, d.dot(self.sites[o as usize]), o) {
-                        k
-                    } else {
-                        o
-                    }
-                } else {
-                    let (mut best, mut bv) = (k, dk);
-                    for (&j, &dir) in self.old_planes.iter().zip(&self.old_dirs) {
-                        let dj = d.dot(dir);
-                        if dj > bv || (dj == bv && j < best) {
-                            best = j;
-                            bv = dj;
-                        }
-                    }
-                    best
-                };
+                let new = self.judge(d, o);
                 if new != o {
-                    let slot = match deltas[..pairs].iter().position(|e| e.0 == o && e.1 == new) {
-                        Some(p) => p,
-                        None => {
-                            if pairs == deltas.len() {
-                                self.flush(&mut deltas[..pairs]);
-                                pairs = 0;
-                            }
-                            deltas[pairs] = (o, new, Sums::default());
-                            pairs += 1;
-                            pairs - 1
-                        }
-                    };
-                    deltas[slot].2.add_pixel(d, sr, row[x], norm);
+                    self.record(&mut tr, o, new, d, sr, row[x]);
                 }
                 self.own.pixel_owner[idx] = new;
                 common = match common {
@@ -383,16 +598,74 @@ impl Traversal<'_, '_, '_> {
                 };
             }
         }
-        self.flush(&mut deltas[..pairs]);
+        self.flush(&mut tr);
         common
     }
 
-    /// Applies summed pixel transfers `(from, to, pixels)`.
-    fn flush(&mut self, deltas: &mut [(u32, u32, Sums)]) {
-        for (from, to, m) in deltas.iter() {
-            self.own.moments[*from as usize].sub(m);
-            self.own.moments[*to as usize].add(m);
-            self.note(*from, *to);
+    /// A flat ownership's move: every pixel whose centre may lie in `cap` (`None`: every
+    /// pixel), row by row, by [`Traversal::judge`] — except k's pixels well inside the cap
+    /// of cosine [`Traversal::k_safe_cos`] around `b`, which stay k's and are only counted.
+    fn scan(&mut self, cap: Option<Cap>) {
+        let field = self.field;
+        let map = field.map();
+        let (w, h) = (map.width(), map.height());
+        let tables = field.latlong_tables().expect("a flat ownership is lat-long");
+        let rot = map.world_from_env;
+        let safe = (self.k_safe_cos < 1.0).then(|| PolarCap::new(rot.apply_inverse(self.b), self.k_safe_cos));
+        let mut tr = Transfers::default();
+        let mut run = |t: &mut Self, y: usize, x0: usize, x1: usize| {
+            let (a, b) = match &safe {
+                Some(c) => clip_run(x0, x1, w, c.columns(tables, y, false)),
+                None => (x0, x0),
+            };
+            t.scan_run(&mut tr, y, x0, a);
+            t.skip_own(&mut tr, y, a, b);
+            t.scan_run(&mut tr, y, b, x1);
+        };
+        match cap {
+            Some((c, cos_r, _)) => for_each_run(tables, rot.apply_inverse(c), cos_r, |y, x0, x1| run(self, y, x0, x1)),
+            None => (0..h).for_each(|y| run(self, y, 0, w)),
+        }
+        self.flush(&mut tr);
+    }
+
+    /// Pixels `[x0, x1)` of row `y` whose centres lie well inside k's safe cap: k's stay k's,
+    /// others are judged.
+    #[inline]
+    fn skip_own(&mut self, tr: &mut Transfers, y: usize, x0: usize, x1: usize) {
+        let w = self.field.map().width();
+        let k = self.k;
+        for x in x0..x1 {
+            if self.own.pixel_owner[y * w + x] != k {
+                self.scan_run(tr, y, x, x + 1);
+            }
+        }
+    }
+
+    /// [`Traversal::scan`] over the pixels `[x0, x1)` of row `y`.
+    #[inline]
+    fn scan_run(&mut self, tr: &mut Transfers, y: usize, x0: usize, x1: usize) {
+        if x0 >= x1 {
+            return;
+        }
+        let field = self.field;
+        let map = field.map();
+        let w = map.width();
+        let t = field.latlong_tables().expect("a flat ownership is lat-long");
+        let (rot, identity) = (&map.world_from_env, map.world_from_env.is_identity());
+        let (st, ct, sr) = (t.sin_theta[y], t.cos_theta[y], t.row_sr[y]);
+        let row = &map.image.data[y * w..(y + 1) * w];
+        let (sin_phi, cos_phi) = (&t.sin_phi[x0..x1], &t.cos_phi[x0..x1]);
+        for x in x0..x1 {
+            let idx = y * w + x;
+            let o = self.own.pixel_owner[idx];
+            let d = Vec3::new(sin_phi[x - x0] * st, ct, -cos_phi[x - x0] * st);
+            let d = if identity { d } else { rot.apply(d) };
+            let new = self.judge(d, o);
+            if new != o {
+                self.own.pixel_owner[idx] = new;
+                self.record(tr, o, new, d, sr, row[x]);
+            }
         }
     }
 }
@@ -433,7 +706,9 @@ mod tests {
     /// After every insertion and move (small steps, jumps across the sphere, a site moved
     /// onto another's bisector region), each pixel's owner and each site's sums equal the
     /// brute-force assignment — on lat-long maps with and without a rotation and on an
-    /// angular map (pixels off the sphere), with black regions and a one-pixel sun.
+    /// angular map (pixels off the sphere), with black regions and a one-pixel sun; also
+    /// after rebuilding the ownership from the sites and, on the lat-long maps, for the moves
+    /// of a flat ownership.
     #[test]
     fn owners_and_moments_match_brute_force_after_every_move() {
         let cases = [
@@ -455,7 +730,14 @@ mod tests {
             let mut checked = 0;
             for step in 0..90 {
                 changed.clear();
-                if r.len() < 24 && step % 3 == 0 {
+                if step == 40 {
+                    // Rebuilt from scratch: the same owners and sums, and moves go on from there.
+                    own = Ownership::from_sites(&field, &r.sites);
+                } else if step == 60 && projection == Projection::LatLong {
+                    // From here on the moves scan the pixels of a flat ownership.
+                    own.flatten(&field);
+                    assert!(own.is_flat());
+                } else if r.len() < 24 && step % 3 == 0 {
                     r.insert_owned(&mut own, uniform_sphere(&mut rng), 0, &mut changed);
                 } else {
                     let i = (rng.next_u32() as usize) % r.len();
@@ -494,3 +776,4 @@ mod tests {
         }
     }
 }
+

@@ -233,29 +233,40 @@ impl<'a> PixelField<'a> {
     /// Calls `f(direction, solid_angle, rgb)` for every sphere pixel of `[x0, x1) × [y0, y1)`.
     #[inline]
     pub(crate) fn for_each_pixel_in(&self, x0: u32, y0: u32, x1: u32, y1: u32, mut f: impl FnMut(Vec3, f64, [f32; 3])) {
-        let node = (x0, y0, x1, y1);
+        self.for_each_pixel_xy_in(x0, y0, x1, y1, |_, _, d, sr, rgb| f(d, sr, rgb))
+    }
+
+    /// Calls `f(x, y, direction, solid_angle, rgb)` for every sphere pixel of `node`.
+    #[inline]
+    pub(crate) fn for_each_pixel_xy(&self, node: &Node, f: impl FnMut(usize, usize, Vec3, f64, [f32; 3])) {
+        self.for_each_pixel_xy_in(node.x0, node.y0, node.x1, node.y1, f)
+    }
+
+    /// Calls `f(x, y, direction, solid_angle, rgb)` for every sphere pixel of `[x0, x1) × [y0, y1)`.
+    #[inline]
+    fn for_each_pixel_xy_in(&self, x0: u32, y0: u32, x1: u32, y1: u32, mut f: impl FnMut(usize, usize, Vec3, f64, [f32; 3])) {
         let w = self.map.width();
         let data = &self.map.image.data;
         match &self.geometry {
             Geometry::LatLong(t) => {
                 let rot = &self.map.world_from_env;
                 let identity = rot.is_identity();
-                for y in node.1 as usize..node.3 as usize {
+                for y in y0 as usize..y1 as usize {
                     let (st, ct, sr) = (t.sin_theta[y], t.cos_theta[y], t.row_sr[y]);
                     let row = &data[y * w..(y + 1) * w];
-                    for x in node.0 as usize..node.2 as usize {
+                    for x in x0 as usize..x1 as usize {
                         let d = t.direction_in_row(x, st, ct);
                         let d = if identity { d } else { rot.apply(d) };
-                        f(d, sr, row[x]);
+                        f(x, y, d, sr, row[x]);
                     }
                 }
             }
             Geometry::General { dirs, sr } => {
-                for y in node.1 as usize..node.3 as usize {
-                    for x in node.0 as usize..node.2 as usize {
+                for y in y0 as usize..y1 as usize {
+                    for x in x0 as usize..x1 as usize {
                         let i = y * w + x;
                         if sr[i] > 0.0 {
-                            f(dirs[i], sr[i], data[i]);
+                            f(x, y, dirs[i], sr[i], data[i]);
                         }
                     }
                 }

@@ -158,6 +158,13 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         }
     }
 
+    /// Site `i`'s exact cell for the current sites on another map of the sphere, `field` (the
+    /// map a halving that `self` steers on was made from).
+    pub fn cell_on(&mut self, field: &PixelField, i: usize) -> Cell {
+        self.cell_evals += 1;
+        BUFFERS.with(|b| self.with_candidates(i, &mut b.borrow_mut(), |cand, half_rho, scratch| integrate_cell(field, &self.sites, i as u32, cand, half_rho, (2.0, 0.0), scratch)))
+    }
+
     pub fn compute_all(&mut self) {
         let all: Vec<usize> = (0..self.len()).collect();
         self.compute(&all);
@@ -269,13 +276,35 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         let old = self.shape(i, &mut old_planes);
         let from = self.sites[i];
         self.relocate(i, to);
-        // The new cell is not clipped (see `Move::Moved`): the old neighbours' bisectors prune
-        // as well — the new polygon cost 13% of the time at N = 3000 and changed nothing.
-        let mv = Move::Moved { site: i as u32, from, old_planes: &old_planes, old_bound: old.bound };
+        // The new cell is not clipped on the pyramid (see `Move::Moved`): the old neighbours'
+        // bisectors prune as well — the new polygon cost 13% of the time at N = 3000 and
+        // changed nothing. A flat scan needs a cap holding it (`Relaxer::bound_among`).
+        let new_bound = if own.is_flat() {
+            let reach = old.poly_radius_cos.map_or(std::f64::consts::FRAC_PI_2, |c| c.clamp(-1.0, 1.0).acos()) + angle_between(from, to);
+            self.bound_among(i, &old_planes, reach)
+        } else {
+            None
+        };
+        let mv = Move::Moved { site: i as u32, from, old_planes: &old_planes, old_bound: old.bound, new_bound };
         own.apply(self.field, &self.sites, &mv, changed);
         self.planes_buf = old_planes;
         self.update_owned(own, changed);
         self.decentration[i] = self.owned_decentration(own, i);
+    }
+
+    /// A cap holding site `i`'s cell: the cap of its polygon among `planes` alone (a region
+    /// holding the cell, as every site's bisector bounds it) when that polygon lies within
+    /// about `reach` of the site, else of its polygon among all sites.
+    fn bound_among(&mut self, i: usize, planes: &[u32], reach: f64) -> Option<super::cell::Cap> {
+        let half = (2.0 * reach).min(std::f64::consts::FRAC_PI_2 - 1e-3);
+        let quick = BUFFERS.with(|b| cell_shape(&self.sites, i as u32, planes, Some(half), &mut b.borrow_mut().scratch));
+        match quick {
+            Some(shape) => shape.bound,
+            None => {
+                let mut all = Vec::new();
+                self.shape(i, &mut all).bound
+            }
+        }
     }
 
     /// Adds a site at `d` next to `parent`, keeping `own` exact (see [`Relaxer::move_owned`]).

@@ -1,0 +1,126 @@
+//! Coarser copies of a lat-long map that steer the incremental scheme's early insertions.
+//!
+//! While the rule has few directions its cells hold tens of thousands of pixels, and every
+//! Lloyd step of one direction sweeps a boundary thousands of pixels long — at N = 256 on a
+//! 1024×512 map the steps before n = 64 took 60% of the build. The early rules are only way
+//! stations (each later insertion disturbs them again), so they are relaxed on the map halved
+//! as often as keeps every mean cell above [`STEERING_PIXELS_PER_CELL`] pixels; the rule moves
+//! to the next finer map as n grows and reaches the map itself long before N. Each halving
+//! keeps the energy of every 2×2 block exactly (radiance weighted by the pixels' exact solid
+//! angles), so the coarse cells' weights are those of the same cells on the full map up to the
+//! pixels along their boundaries. The relaxation on the map itself and the final pass are
+//! exact as before, so the final weights and the convergence test do not depend on this.
+
+use crate::envmap::{latlong_row_solid_angle, EnvMap, Projection};
+use crate::image::RgbImage;
+
+/// The least number of pixels of a mean cell (of area 4π/n) of the map a rule of n
+/// directions is relaxed on, unless that is the map itself: n is steered on the coarsest
+/// halving with at least this many pixels per direction.
+pub const STEERING_PIXELS_PER_CELL: usize = 512;
+
+/// On a halving the Lloyd steps stop at a decentration of at least this fraction of its pixel
+/// height (π/h) — only a tight θ_T is affected (with the default θ_T, a tenth of a cell's
+/// radius, never at 512 pixels a cell): the halving's cells cannot place a centroid more
+/// finely, and relaxing further only pins the directions to its pixel grid. On the constant
+/// 512×256 map at θ_T = 0.05° the max/min weight averaged over N = 48…96 was 1.215 without
+/// this floor and 1.199 with it (the map itself throughout: 1.192).
+pub const COARSE_TOLERANCE_PIXELS: f64 = 0.1;
+
+/// The lat-long map `map` at half the resolution: each pixel the solid-angle-weighted mean of
+/// a 2×2 block, so the block's energy is kept. `None` unless `map` is lat-long with even sides.
+pub(crate) fn halve(map: &EnvMap) -> Option<EnvMap> {
+    let (w, h) = (map.width(), map.height());
+    if map.projection != Projection::LatLong || w % 2 != 0 || h % 2 != 0 || w < 4 || h < 2 {
+        return None;
+    }
+    let (hw, hh) = (w / 2, h / 2);
+    let mut data = Vec::with_capacity(hw * hh);
+    for y in 0..hh {
+        let (s0, s1) = (latlong_row_solid_angle(w, h, 2 * y), latlong_row_solid_angle(w, h, 2 * y + 1));
+        let (r0, r1) = (&map.image.data[2 * y * w..(2 * y + 1) * w], &map.image.data[(2 * y + 1) * w..(2 * y + 2) * w]);
+        let norm = 1.0 / (2.0 * (s0 + s1));
+        for x in 0..hw {
+            let mut px = [0.0f32; 3];
+            for (c, out) in px.iter_mut().enumerate() {
+                let e = s0 * (r0[2 * x][c] as f64 + r0[2 * x + 1][c] as f64) + s1 * (r1[2 * x][c] as f64 + r1[2 * x + 1][c] as f64);
+                *out = (e * norm) as f32;
+            }
+            data.push(px);
+        }
+    }
+    let mut half = EnvMap::new(RgbImage::from_data(hw, hh, data), Projection::LatLong);
+    half.world_from_env = map.world_from_env;
+    half.source = map.source.clone();
+    Some(half)
+}
+
+/// The halvings of `map` worth steering on: `[½, ¼, …]`, down to the coarsest that still has
+/// [`STEERING_PIXELS_PER_CELL`] pixels for a single direction.
+pub(crate) fn coarse_levels(map: &EnvMap) -> Vec<EnvMap> {
+    let mut levels: Vec<EnvMap> = Vec::new();
+    while let Some(next) = halve(levels.last().unwrap_or(map)).filter(|m| m.width() * m.height() >= STEERING_PIXELS_PER_CELL) {
+        levels.push(next);
+    }
+    levels
+}
+
+/// How many of the coarsest levels — given as pixel counts, finest (the map itself) first —
+/// a rule of `n` directions skips: the index of the coarsest level with at least
+/// [`STEERING_PIXELS_PER_CELL`] pixels per direction, 0 when none has.
+pub(crate) fn level_for(pixels: &[usize], n: usize) -> usize {
+    (0..pixels.len()).rev().find(|&l| pixels[l] >= STEERING_PIXELS_PER_CELL * n.max(1)).unwrap_or(0)
+}
+
+/// The most directions the level `level` (of `pixels`, finest first) steers for a rule of
+/// `target` directions: as many as have [`STEERING_PIXELS_PER_CELL`] pixels each, and never
+/// more than half of `target` — the last doubling of every rule is relaxed on the map itself.
+pub(crate) fn last_steered_on(pixels: &[usize], level: usize, target: usize) -> usize {
+    if level == 0 {
+        return target;
+    }
+    (pixels[level] / STEERING_PIXELS_PER_CELL).min(target.div_ceil(2))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::build::{Norm, PixelField};
+
+    #[test]
+    fn halving_keeps_every_blocks_energy() {
+        let (w, h) = (32, 16);
+        let data = (0..w * h).map(|i| [((i * 37) % 11) as f32, (i % 5) as f32 * 0.25, if i % 9 == 0 { 100.0 } else { 0.0 }]).collect();
+        let map = EnvMap::new(RgbImage::from_data(w, h, data), Projection::LatLong);
+        let half = halve(&map).unwrap();
+        assert_eq!((half.width(), half.height()), (16, 8));
+        let (full, coarse) = (PixelField::new(&map, Norm::Luminance), PixelField::new(&half, Norm::Luminance));
+        for c in 0..3 {
+            let (a, b) = (full.total.energy_rgb[c], coarse.total.energy_rgb[c]);
+            assert!((a - b).abs() <= 1e-6 * a.abs().max(1e-30), "channel {c}: {a} vs {b}");
+        }
+        // One block: the energy of its four pixels.
+        let e = |m: &EnvMap, x: usize, y: usize| m.image.get(x, y)[0] as f64 * latlong_row_solid_angle(m.width(), m.height(), y);
+        let block = e(&map, 6, 4) + e(&map, 7, 4) + e(&map, 6, 5) + e(&map, 7, 5);
+        assert!((e(&half, 3, 2) - block).abs() <= 1e-6 * block);
+        assert!(halve(&EnvMap::new(RgbImage::from_data(3, 2, vec![[1.0; 3]; 6]), Projection::LatLong)).is_none());
+    }
+
+    #[test]
+    fn levels_and_their_choice() {
+        let map = EnvMap::new(RgbImage::from_data(1024, 512, vec![[1.0; 3]; 1024 * 512]), Projection::LatLong);
+        let levels = coarse_levels(&map);
+        let dims: Vec<_> = levels.iter().map(|m| (m.width(), m.height())).collect();
+        assert_eq!(dims, [(512, 256), (256, 128), (128, 64), (64, 32), (32, 16)]);
+        let mut pixels = vec![1024 * 512];
+        pixels.extend(levels.iter().map(|m| m.width() * m.height()));
+        for (n, level) in [(1, 5), (2, 4), (4, 4), (5, 3), (16, 3), (17, 2), (64, 2), (65, 1), (256, 1), (257, 0), (5000, 0)] {
+            assert_eq!(level_for(&pixels, n), level, "n = {n}");
+        }
+        // Never more than half of N off the map itself, and no more than the level can hold.
+        assert_eq!(last_steered_on(&pixels, 1, 3000), 256);
+        assert_eq!(last_steered_on(&pixels, 1, 256), 128);
+        assert_eq!(last_steered_on(&pixels, 3, 3000), 16);
+        assert_eq!(last_steered_on(&pixels, 0, 3000), 3000);
+    }
+}
