@@ -65,12 +65,15 @@ pub fn run(a: BenchArgs) -> Result<()> {
     println!("| map | case | seconds (median of {}) | max weight ratio | max decentration ° | θ_T ° | cell evaluations | ownership moves |", a.repeat);
     println!("|---|---|---|---|---|---|---|---|");
     let coarse = Steering::Coarse;
+    let exact = Steering::Exact;
     let scaled = Schedule::Scaled;
-    let cases: [(&str, BuildParams); 8] = [
+    let cases: [(&str, BuildParams); 10] = [
         ("incremental N=256", BuildParams { n: 256, ..Default::default() }),
+        ("incremental N=256, --steering exact", BuildParams { n: 256, steering: exact, ..Default::default() }),
         ("incremental N=256, --steering coarse", BuildParams { n: 256, steering: coarse, ..Default::default() }),
         ("incremental N=256, --schedule scaled", BuildParams { n: 256, schedule: scaled, ..Default::default() }),
         ("incremental N=3000", BuildParams { n: 3000, ..Default::default() }),
+        ("incremental N=3000, --steering exact", BuildParams { n: 3000, steering: exact, ..Default::default() }),
         ("incremental N=3000, --steering coarse", BuildParams { n: 3000, steering: coarse, ..Default::default() }),
         ("incremental N=3000, --schedule scaled", BuildParams { n: 3000, schedule: scaled, ..Default::default() }),
         ("interleaved M=16 N=32", BuildParams { method: Method::Interleaved, n: 32, m: 16, ..Default::default() }),

@@ -35,7 +35,9 @@ fn check_against_oracle(map: &envquad::envmap::EnvMap, params: &BuildParams) {
 fn incremental_matches_oracle_on_shared_maps() {
     for name in ["rooitou_park_1k.hdr", "st_fagans_interior_1k.hdr", "forest_slope_1k.hdr", "studio_small_03_1k.hdr"] {
         let Some(map) = common::load_hdri(name) else { return };
-        check_against_oracle(&map, &BuildParams { n: 96, ..Default::default() });
+        // N = 160: the first 80 directions are steered on halvings of the map
+        // (`build::steering_levels`); the final weights must not notice.
+        check_against_oracle(&map, &BuildParams { n: 160, ..Default::default() });
     }
 }
 

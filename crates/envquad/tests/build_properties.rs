@@ -89,14 +89,11 @@ fn constant_map_gives_near_equal_weights() {
     // Which fixed point the relaxation ends in depends on its path and varies from N to N by
     // ±0.05: with the Gauss–Seidel steps between insertions (2026-12-15) it is 1.18 here and
     // 1.13–1.27 for N = 48…96 (mean 1.19; whole-cell Jacobi steps: 1.19 here, mean 1.20; see
-    // `build::OWNED_OVER_RELAXATION`). With the first half of the insertions steered on
-    // halvings of the map (`Steering::Auto`, third session of 2026-12-15) 1.19 here, 1.14–1.25
-    // for N = 48…96 (mean 1.20; see `build::steering_levels::COARSE_TOLERANCE_PIXELS`).
+    // `build::OWNED_OVER_RELAXATION`).
     let map = common::synthetic(512, |_| [1.0, 1.0, 1.0]);
     let out = build(&map, &BuildParams { n: 64, threshold_deg: Some(0.05), max_iterations: 1000, ..Default::default() }, None).unwrap();
     let w: Vec<f64> = out.rules.rules[0].lights.iter().map(|l| l.weight_rgb[1]).collect();
     let (min, max) = (w.iter().copied().fold(f64::MAX, f64::min), w.iter().copied().fold(0.0, f64::max));
-    eprintln!("constant map: max/min = {}", max / min);
     assert!(max / min <= 1.2, "max/min = {}", max / min);
     let sum: f64 = w.iter().sum();
     assert!((sum - 4.0 * std::f64::consts::PI).abs() < 1e-9, "sum {sum}");
@@ -124,6 +121,37 @@ fn rotated_rule_is_the_rule_rotated(map: &envquad::envmap::EnvMap, p: &BuildPara
         assert!(angle_between(expect, lb.direction) < 1e-6, "{:?} rotated is {:?}, got {:?}", la.direction, expect, lb.direction);
         assert!((la.weight_rgb[0] - lb.weight_rgb[0]).abs() <= 1e-6 * la.weight_rgb[0]);
     }
+}
+
+#[test]
+fn halvings_steer_the_first_half_from_n_128_and_the_rule_still_meets_theta_t() {
+    use envquad::build::steering_levels::HALVINGS_MIN_N;
+    let Some(map) = common::load_hdri("forest_slope_1k.hdr") else { return };
+    let p = BuildParams { n: HALVINGS_MIN_N, ..Default::default() };
+    let out = build(&map, &p, None).unwrap();
+    let levels = out.rules.stats["steering_levels"].as_u64().unwrap();
+    // 1024×512: n = 1 on 32×16 (512 pixels a direction), … up to n = 64 on 512×256.
+    assert_eq!(levels, 5, "halvings used");
+    assert_eq!(out.rules.stats["converged"], true);
+    assert!(out.rules.stats["max_decentration_deg"].as_f64().unwrap() <= p.threshold_rad().to_degrees() * (1.0 + 1e-9));
+    // One history row per n; rows up to N/2 measured on halvings, the rest on the map itself.
+    assert_eq!(out.history.len(), p.n);
+    for row in &out.history {
+        assert_eq!(row.steering_level == 0, row.n > p.n / 2, "n = {} measured on level {}", row.n, row.steering_level);
+    }
+    let exact = build(&map, &BuildParams { steering: envquad::build::Steering::Exact, ..p.clone() }, None).unwrap();
+    assert_eq!(exact.rules.stats["steering_levels"], 0);
+    let (a, b) = (out.rules.stats["max_weight_ratio"].as_f64().unwrap(), exact.rules.stats["max_weight_ratio"].as_f64().unwrap());
+    eprintln!("max-weight ratio with halvings {a}, without {b}");
+    assert!(a < 1.15 * b, "halvings: ratio {a} against {b} without");
+    let smaller = build(&map, &BuildParams { n: HALVINGS_MIN_N - 1, ..Default::default() }, None).unwrap();
+    assert_eq!(smaller.rules.stats["steering_levels"], 0, "no halvings below HALVINGS_MIN_N");
+}
+
+#[test]
+fn rotating_the_map_rotates_the_rule_steered_on_halvings() {
+    let Some(map) = common::load_hdri("venice_sunset_1k.hdr") else { return };
+    rotated_rule_is_the_rule_rotated(&map, &BuildParams { n: envquad::build::steering_levels::HALVINGS_MIN_N, ..Default::default() });
 }
 
 #[test]
@@ -172,6 +200,12 @@ fn same_seed_same_rule_whatever_the_thread_count() {
             assert_eq!(a.rules.rules, c.rules.rules);
         }
     }
+    // Steered on halvings (N ≥ 128), whose pyramids are built in parallel.
+    let p1 = BuildParams { n: 128, threads: Some(1), ..Default::default() };
+    let a = build(&map, &p1, None).unwrap();
+    let b = build(&map, &BuildParams { threads: Some(2), ..p1.clone() }, None).unwrap();
+    assert!(a.rules.stats["steering_levels"].as_u64().unwrap() > 0);
+    assert_eq!(a.rules.rules, b.rules.rules, "halvings");
 }
 
 #[test]

@@ -40,7 +40,7 @@ use super::lloyd::uniform_sphere;
 use super::output::{assemble, make_rule, rule_stats};
 use super::pyramid::PixelField;
 use super::relax::{centroid, Relaxer};
-use super::steering_levels::{coarse_levels, last_steered_on, level_for, COARSE_TOLERANCE_PIXELS};
+use super::steering_levels::{coarse_levels, last_steered_on, level_for, HALVINGS_MIN_N};
 use super::{BuildOutput, BuildParams, HistoryRow, Progress};
 use crate::error::Result;
 use crate::random::Pcg32;
@@ -169,17 +169,6 @@ impl Growth<'_> {
         }
     }
 
-    /// The tolerance of the Lloyd steps on `field` after the insertion of the `n`-th direction:
-    /// the schedule's, and on a halving at least [`COARSE_TOLERANCE_PIXELS`] of its pixel height.
-    fn tolerance(&self, field: &PixelField, n: usize) -> f64 {
-        let theta_n = self.p.schedule.threshold_at(self.theta, n, self.p.n);
-        if self.level == 0 {
-            theta_n
-        } else {
-            theta_n.max(COARSE_TOLERANCE_PIXELS * std::f64::consts::PI / field.map().height() as f64)
-        }
-    }
-
     fn push_history(&mut self, r: &Relaxer, own: &Option<Ownership>, iteration: usize) -> f64 {
         let mw = self.max_weight(r, own);
         self.history.push(HistoryRow {
@@ -213,7 +202,7 @@ impl Growth<'_> {
             }
             let (old_dir, new_dir) = split_directions(&r.cells[i], r.sites[i]);
             r.over_relaxation = if own.is_some() { super::OWNED_OVER_RELAXATION } else { super::LOCAL_OVER_RELAXATION };
-            let theta_n = self.tolerance(field, r.len() + 1);
+            let theta_n = self.p.schedule.threshold_at(self.theta, r.len() + 1, self.p.n);
             let rounds = match own {
                 Some(o) => {
                     changed.clear();
@@ -241,15 +230,14 @@ impl Growth<'_> {
     /// A relaxer and an exact ownership on `field` for the directions `sites` of a coarser
     /// level, relaxed there to the tolerance for their number — by plain Lloyd steps (no
     /// over-relaxation): the change of map moves each centroid by a fraction of a coarse
-    /// pixel, a correction to follow, not a path to speed up (and a rule of one direction
-    /// then lands exactly on the map's centroid, as without halvings).
+    /// pixel, a correction to follow, not a path to speed up.
     fn refine<'f, 'm>(&mut self, field: &'f PixelField<'m>, sites: Vec<Vec3>) -> (Relaxer<'f, 'm>, Ownership) {
         let n = sites.len();
         let mut r = Relaxer::new(field, sites, self.p.n);
         let mut own = Ownership::from_sites(field, &r.sites);
         let all: Vec<u32> = (0..n as u32).collect();
         r.update_owned(&own, &all);
-        let theta_n = self.tolerance(field, n);
+        let theta_n = self.p.schedule.threshold_at(self.theta, n, self.p.n);
         self.local_rounds += r.relax_owned(&mut own, &all, theta_n, self.p.max_iterations).0;
         (r, own)
     }
@@ -279,7 +267,8 @@ pub(crate) fn relax_incremental<'f, 'm>(
     let owned = !coarse && p.method != super::Method::Interleaved;
     // Early insertions of the ownership steps are steered on halvings of the map
     // (`steering_levels`); the maps and their pyramids are built only as far as N needs them.
-    let level_maps = if owned && p.steering == super::Steering::Auto { coarse_levels(field.map()) } else { Vec::new() };
+    let halvings = owned && p.steering == super::Steering::Auto && p.n >= HALVINGS_MIN_N;
+    let level_maps = if halvings { coarse_levels(field.map()) } else { Vec::new() };
     let mut pixels = vec![field.map().width() * field.map().height()];
     pixels.extend(level_maps.iter().map(|m| m.width() * m.height()));
     let start_level = level_for(&pixels, 1);

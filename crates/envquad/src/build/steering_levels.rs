@@ -19,13 +19,11 @@ use crate::image::RgbImage;
 /// halving with at least this many pixels per direction.
 pub const STEERING_PIXELS_PER_CELL: usize = 512;
 
-/// On a halving the Lloyd steps stop at a decentration of at least this fraction of its pixel
-/// height (π/h) — only a tight θ_T is affected (with the default θ_T, a tenth of a cell's
-/// radius, never at 512 pixels a cell): the halving's cells cannot place a centroid more
-/// finely, and relaxing further only pins the directions to its pixel grid. On the constant
-/// 512×256 map at θ_T = 0.05° the max/min weight averaged over N = 48…96 was 1.215 without
-/// this floor and 1.199 with it (the map itself throughout: 1.192).
-pub const COARSE_TOLERANCE_PIXELS: f64 = 0.1;
+/// Rules of fewer directions are steered on the map itself: they take at most 0.2 s on a
+/// 1024×512 map without halvings, and halvings cost them more — over N = 16…256 on five
+/// shared maps the mean max-weight ratio rose from 1.340 to 1.382 (venice_sunset N = 32:
+/// 1.35 → 1.86), over N = 128…1024 only from 1.181 to 1.195.
+pub const HALVINGS_MIN_N: usize = 128;
 
 /// The lat-long map `map` at half the resolution: each pixel the solid-angle-weighted mean of
 /// a 2×2 block, so the block's energy is kept. `None` unless `map` is lat-long with even sides.
