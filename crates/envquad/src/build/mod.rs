@@ -170,7 +170,7 @@ pub enum Steering {
     /// [`Steering::Coarse`] on maps above [`incremental::COARSE_STEERING_MIN_PIXELS`]; below
     /// (every shared 1k map), [`Steering::Exact`]'s steps, but for N ≥
     /// [`steering_levels::HALVINGS_MIN_N`] the first half of the insertions steered on halvings
-    /// of the map ([`steering_levels`]): on the shared 1024×512 maps 1.4–2.6× faster at
+    /// of the map ([`steering_levels`]): on the shared 1024×512 maps 1.4–2.7× faster at
     /// N = 256 and 1.0–1.7× at N = 3000 than `Exact` (docs/PERFORMANCE.md), with max-weight
     /// ratios 1.2% higher on average over N = 128…1024 (1.195 against 1.181 on five maps).
     #[default]
