@@ -22,6 +22,12 @@
 //! of recomputing the cell and all its neighbours. With coarse steering, and for an
 //! interleaved rule's initial rule, they recompute whole cells (coarse or exact), in parallel.
 //!
+//! **Halvings** (`Steering::Auto`, N ≥ [`HALVINGS_MIN_N`], maps below 4 Mi pixels): the first
+//! half of the insertions is relaxed on halvings of the map ([`super::steering_levels`]), each
+//! rule of n directions on the coarsest with 512 pixels a direction, then carried to the next
+//! finer one (`Growth::refine`); the cell to split is still computed on the map itself. The
+//! paper, too, steered on a sampling of the sphere coarser than the image (§3: uniform samples).
+//!
 //! **Unsplittable cells** (not treated in the paper): a cell whose mass sits in one pixel —
 //! a sun a few pixels wide — cannot be split any further; inserting beside it forever would
 //! stall. A cell whose heaviest pixel holds at least [`DOMINATED_FRACTION`] of its mass is
@@ -227,6 +233,28 @@ impl Growth<'_> {
         }
     }
 
+    /// A relaxer on `field` for `sites` (exact pixel ownership when `owned`, coarse cells when
+    /// `coarse`): the first direction relaxed globally (steps 2–4 at n = 1), or the directions
+    /// of a coarser level carried over ([`Growth::refine`]).
+    fn open<'f, 'm>(&mut self, field: &'f PixelField<'m>, sites: Vec<Vec3>, owned: bool, coarse: bool) -> (Relaxer<'f, 'm>, Option<Ownership>) {
+        if !self.history.is_empty() {
+            let (r, own) = self.refine(field, sites);
+            return (r, Some(own));
+        }
+        let mut r = Relaxer::new(field, sites, self.p.n);
+        r.coarse = coarse;
+        let mut own = owned.then(|| Ownership::new(field));
+        let iters = match &mut own {
+            Some(o) => {
+                r.update_owned(o, &[0]);
+                r.relax_owned(o, &[0], self.theta, self.p.max_iterations).0
+            }
+            None => r.relax_global(self.theta, self.p.max_iterations).0,
+        };
+        self.push_history(&r, &own, iters);
+        (r, own)
+    }
+
     /// A relaxer and an exact ownership on `field` for the directions `sites` of a coarser
     /// level, relaxed there to the tolerance for their number — by plain Lloyd steps (no
     /// over-relaxation): the change of map moves each centroid by a fraction of a coarse
@@ -273,8 +301,6 @@ pub(crate) fn relax_incremental<'f, 'm>(
     pixels.extend(level_maps.iter().map(|m| m.width() * m.height()));
     let start_level = level_for(&pixels, 1);
     let mut g = Growth { p, theta, norm, progress, history, dominated_splits: 0, local_rounds: 0, coarse_cell_evals: 0, coarse_moves: 0, level: start_level as u32, fine: Some(field) };
-    // Per site: the ownership version at which its cell was found unsplittable.
-    let mut unsplittable_at: Vec<Option<u64>> = vec![None];
     let mut sites = vec![first];
     for level in (1..=start_level).rev() {
         // The last n this level steers (`last_steered_on`); a level with nothing to insert is
@@ -285,19 +311,9 @@ pub(crate) fn relax_incremental<'f, 'm>(
         }
         let lf = PixelField::new(&level_maps[level - 1], norm);
         g.level = level as u32;
-        let (mut r, mut own) = if g.history.is_empty() {
-            let mut r = Relaxer::new(&lf, sites.clone(), p.n);
-            let mut own = Ownership::new(&lf);
-            r.update_owned(&own, &[0]);
-            let iters = r.relax_owned(&mut own, &[0], theta, p.max_iterations).0;
-            let own = Some(own);
-            g.push_history(&r, &own, iters);
-            (r, own)
-        } else {
-            let (r, own) = g.refine(&lf, sites.clone());
-            (r, Some(own))
-        };
-        unsplittable_at = vec![None; r.len()];
+        let (mut r, mut own) = g.open(&lf, std::mem::take(&mut sites), true, false);
+        // Per site: the ownership version at which its cell was found unsplittable.
+        let mut unsplittable_at = vec![None; r.len()];
         g.grow(&mut r, &mut own, &mut unsplittable_at, until);
         g.coarse_cell_evals += r.cell_evals;
         g.coarse_moves += own.as_ref().map_or(0, Ownership::moves);
@@ -305,24 +321,8 @@ pub(crate) fn relax_incremental<'f, 'm>(
     }
     g.level = 0;
     g.fine = None;
-    let (mut r, mut own) = if g.history.is_empty() {
-        let mut r = Relaxer::new(field, sites, p.n);
-        r.coarse = coarse;
-        let mut own = owned.then(|| Ownership::new(field));
-        let first_iters = match &mut own {
-            Some(o) => {
-                r.update_owned(o, &[0]);
-                r.relax_owned(o, &[0], theta, p.max_iterations).0
-            }
-            None => r.relax_global(theta, p.max_iterations).0,
-        };
-        g.push_history(&r, &own, first_iters);
-        (r, own)
-    } else {
-        let (r, own) = g.refine(field, sites);
-        unsplittable_at = vec![None; r.len()];
-        (r, Some(own))
-    };
+    let (mut r, mut own) = g.open(field, sites, owned, coarse);
+    let mut unsplittable_at = vec![None; r.len()];
     g.grow(&mut r, &mut own, &mut unsplittable_at, p.n);
     r.coarse = false;
     let (polish_iters, converged) = r.polish(theta, p.max_iterations);
