@@ -15,7 +15,7 @@
 //! against to the cell's own edges (plus any bisector passing within 1e-9 of a vertex) and
 //! prunes every node whose cap misses the polygon's bounding cap.
 
-use super::polygon::{clip_cell, Polygon};
+use super::polygon::{clip_cell, reach_cos, Polygon};
 use super::pyramid::{Moments, Node, PixelField};
 use crate::sphere::Vec3;
 
@@ -84,7 +84,12 @@ pub(crate) fn cell_shape(sites: &[Vec3], s: u32, all_candidates: &[u32], half_rh
     };
     if closed {
         let Scratch { poly, cand_dirs, planes, .. } = scratch;
+        // Candidates too far to reach the polygon cannot bound it (`polygon::reach_cos`).
+        let skip_below = reach_cos(sd, poly);
         for (k, &t) in all_candidates.iter().enumerate() {
+            if cand_dirs[k].dot(sd) < skip_below {
+                continue;
+            }
             let edge = poly.edge_of.contains(&Some(t));
             let n = (sd - cand_dirs[k]).normalized();
             if edge || poly.vertices.iter().any(|v| v.dot(n) < 1e-9) {

@@ -32,19 +32,48 @@ pub(crate) fn clip_cell(s: Vec3, candidates: &[u32], cand_dirs: &[Vec3], half_rh
         buf.vertices.push(f.to_world(Vec3::new(ca * sin_h, sa * sin_h, cos_h)));
         buf.edge_of.push(None);
     }
+    // Candidates whose direction is below this cosine cannot cut the polygon (see `reach_cos`).
+    let mut skip_below = -1.0;
     for (k, &t) in candidates.iter().enumerate() {
+        if cand_dirs[k].dot(s) < skip_below {
+            continue;
+        }
         let n = s - cand_dirs[k];
-        clip(buf, tmp, n, t);
+        if !clip(buf, tmp, n, t) {
+            continue;
+        }
         std::mem::swap(buf, tmp);
         if buf.vertices.len() < 3 {
             return false;
         }
+        skip_below = reach_cos(s, buf);
     }
     buf.edge_of.iter().all(|e| e.is_some())
 }
 
+/// The cosine below which a candidate's direction `t` (its `t·s`) is too far from `s` for its
+/// bisector to reach `poly`. With every vertex `v` within `R` of `s`, a `t` farther than
+/// `R + acos(cos R − 1e-8)` has `v·s − v·t ≥ 1e-8` at every vertex: clipping by it changes nothing
+/// (every vertex stays on the positive side, so `clip` would copy them bit for bit), and its unit
+/// bisector normal has `v·n ≥ 5e-9` there, above the 1e-9 that [`super::cell::cell_shape`]
+/// counts as touching — for cells of any size.
+pub(crate) fn reach_cos(s: Vec3, poly: &Polygon) -> f64 {
+    let r_cos = poly.vertices.iter().map(|v| v.dot(s)).fold(1.0f64, f64::min).clamp(-1.0, 1.0);
+    let reach = r_cos.acos() + (r_cos - 1e-8).max(-1.0).acos();
+    if reach >= std::f64::consts::PI {
+        -1.0
+    } else {
+        reach.cos()
+    }
+}
+
 /// One Sutherland–Hodgman step: `out = poly ∩ {x : x·n ≥ 0}`; new edges are tagged `id`.
-fn clip(poly: &Polygon, out: &mut Polygon, n: Vec3, id: u32) {
+/// Returns false, leaving `out` untouched, when every vertex is on the positive side (the
+/// polygon is unchanged).
+fn clip(poly: &Polygon, out: &mut Polygon, n: Vec3, id: u32) -> bool {
+    if poly.vertices.iter().all(|v| v.dot(n) >= 0.0) {
+        return false;
+    }
     out.vertices.clear();
     out.edge_of.clear();
     let m = poly.vertices.len();
@@ -65,5 +94,63 @@ fn clip(poly: &Polygon, out: &mut Polygon, n: Vec3, id: u32) {
             out.vertices.push((a * db + b * (-da)).normalized());
             out.edge_of.push(poly.edge_of[k]);
         }
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::random::Pcg32;
+
+    /// Every candidate that `reach_cos` rules out leaves every vertex of the polygon strictly
+    /// on the site's side of its bisector, by more than `cell_shape`'s 1e-9 — for cells from
+    /// a hemisphere down to 1e-5 rad, and the skipping inside `clip_cell` gives the polygon of
+    /// clipping by every candidate.
+    #[test]
+    fn candidates_out_of_reach_cannot_touch_the_polygon() {
+        let mut rng = Pcg32::new(11, 3);
+        let mut checked = 0;
+        for scale in [1.0, 0.1, 1e-3, 1e-5] {
+            for _ in 0..50 {
+                let s = super::super::lloyd::uniform_sphere(&mut rng);
+                let f = Frame::from_normal(s);
+                let mut dirs: Vec<Vec3> = (0..24)
+                    .map(|_| {
+                        let (a, r) = (std::f64::consts::TAU * rng.next_f64(), scale * (0.05 + rng.next_f64()));
+                        crate::sphere::exp_map(s, (f.s * a.cos() + f.t * a.sin()) * r)
+                    })
+                    .collect();
+                dirs.sort_by(|a, b| b.dot(s).total_cmp(&a.dot(s)));
+                let ids: Vec<u32> = (0..dirs.len() as u32).collect();
+                let half = (4.0 * scale).min(1.5);
+                let (mut p, mut tmp) = (Polygon::default(), Polygon::default());
+                if !clip_cell(s, &ids, &dirs, half, &mut p, &mut tmp) {
+                    continue;
+                }
+                // The same polygon, clipped by every candidate without skipping: the starting
+                // square (no candidates), then each bisector in turn.
+                let (mut full, mut b) = (Polygon::default(), Polygon::default());
+                clip_cell(s, &[], &[], half, &mut full, &mut b);
+                for (k, &t) in ids.iter().enumerate() {
+                    if clip(&full, &mut b, s - dirs[k], t) {
+                        std::mem::swap(&mut full, &mut b);
+                    }
+                }
+                assert_eq!(p.vertices, full.vertices, "skipping changed the polygon");
+                assert_eq!(p.edge_of, full.edge_of);
+                let limit = reach_cos(s, &p);
+                for d in &dirs {
+                    if d.dot(s) < limit {
+                        let n = (s - *d).normalized();
+                        for v in &p.vertices {
+                            assert!(v.dot(n) >= 5e-9, "scale {scale}: vertex at {} from a skipped bisector", v.dot(n));
+                        }
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(checked > 100, "only {checked} skipped candidates checked");
     }
 }
