@@ -37,6 +37,18 @@ const NONE: u32 = u32::MAX - 1;
 
 const EPS: f64 = 1e-12;
 
+/// The label of a set of pixels, given the label `common` of some of them and `l` of the rest:
+/// the common site, `MIXED` if they differ, `NONE` for no sphere pixels.
+#[inline]
+fn join(common: u32, l: u32) -> u32 {
+    match (common, l) {
+        (_, NONE) => common,
+        (NONE, l) => l,
+        (a, l) if a == l => a,
+        _ => MIXED,
+    }
+}
+
 /// Pixel owners and per-site moments.
 pub(crate) struct Ownership {
     /// Node labels (empty once flat).
@@ -189,8 +201,9 @@ impl Ownership {
         }
         let label = if node.child_count == 0 {
             let w = field.map().width();
+            let norm = field.norm();
+            let (pixel_owner, moments) = (&mut self.pixel_owner, &mut self.moments);
             let mut common = NONE;
-            let mut pixels = Vec::with_capacity(16);
             field.for_each_pixel_xy(&node, |x, y, d, sr, rgb| {
                 let mut best = kept[0];
                 let mut bv = d.dot(sites[best as usize]);
@@ -201,28 +214,15 @@ impl Ownership {
                         bv = dj;
                     }
                 }
-                pixels.push((y * w + x, best, d, sr, rgb));
-                common = match common {
-                    NONE => best,
-                    a if a == best => a,
-                    _ => MIXED,
-                };
+                pixel_owner[y * w + x] = best;
+                moments[best as usize].add_pixel(d, sr, rgb, norm);
+                common = join(common, best);
             });
-            for (idx, o, d, sr, rgb) in pixels {
-                self.pixel_owner[idx] = o;
-                self.moments[o as usize].add_pixel(d, sr, rgb, field.norm());
-            }
             common
         } else {
             let mut common = NONE;
             for ch in node.first_child as usize..node.first_child as usize + node.child_count as usize {
-                let l = self.label(field, sites, ch, &kept);
-                common = match (common, l) {
-                    (_, NONE) => common,
-                    (NONE, l) => l,
-                    (a, l) if a == l => a,
-                    _ => MIXED,
-                };
+                common = join(common, self.label(field, sites, ch, &kept));
             }
             common
         };
@@ -494,13 +494,7 @@ impl Traversal<'_, '_, '_> {
         }
         let mut common = NONE;
         for ch in kids {
-            let l = self.visit(ch);
-            common = match (common, l) {
-                (_, NONE) => common,
-                (NONE, l) => l,
-                (a, l) if a == l => a,
-                _ => MIXED,
-            };
+            common = join(common, self.visit(ch));
         }
         self.own.node_owner[ni] = common;
         common
@@ -591,11 +585,7 @@ impl Traversal<'_, '_, '_> {
                     self.record(&mut tr, o, new, d, sr, row[x]);
                 }
                 self.own.pixel_owner[idx] = new;
-                common = match common {
-                    NONE => new,
-                    a if a == new => a,
-                    _ => MIXED,
-                };
+                common = join(common, new);
             }
         }
         self.flush(&mut tr);

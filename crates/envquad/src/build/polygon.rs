@@ -69,7 +69,9 @@ pub(crate) fn reach_cos(s: Vec3, poly: &Polygon) -> f64 {
 
 /// One Sutherland–Hodgman step: `out = poly ∩ {x : x·n ≥ 0}`; new edges are tagged `id`.
 /// Returns false, leaving `out` untouched, when every vertex is on the positive side (the
-/// polygon is unchanged).
+/// polygon is unchanged). That test repeats the dot products of a cut, but most candidates
+/// cut nothing, and skipping their copy is the cheaper side: computing each dot once and
+/// always copying measured N = 3000 on studio_small_03 at 2.19 s against 2.03 s.
 fn clip(poly: &Polygon, out: &mut Polygon, n: Vec3, id: u32) -> bool {
     if poly.vertices.iter().all(|v| v.dot(n) >= 0.0) {
         return false;

@@ -125,9 +125,14 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         } else {
             (2.0, 0.0)
         };
-        let cell = self.with_candidates(i, bufs, |cand, half_rho, scratch| integrate_cell(self.field, &self.sites, i as u32, cand, half_rho, coarse, scratch));
+        let cell = self.integrate_on(self.field, i, coarse, bufs);
         let rho = next_rho(cell.radius_cos);
         (cell, rho)
+    }
+
+    /// Site `i`'s cell on `field` ([`integrate_cell`] with `coarse`), its candidates found around it.
+    fn integrate_on(&self, field: &PixelField, i: usize, coarse: (f64, f64), bufs: &mut Buffers) -> Cell {
+        self.with_candidates(i, bufs, |cand, half_rho, scratch| integrate_cell(field, &self.sites, i as u32, cand, half_rho, coarse, scratch))
     }
 
     /// The polygon of site `i`'s cell for the current sites: a cap holding it and its
@@ -162,7 +167,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
     /// map a halving that `self` steers on was made from).
     pub fn cell_on(&mut self, field: &PixelField, i: usize) -> Cell {
         self.cell_evals += 1;
-        BUFFERS.with(|b| self.with_candidates(i, &mut b.borrow_mut(), |cand, half_rho, scratch| integrate_cell(field, &self.sites, i as u32, cand, half_rho, (2.0, 0.0), scratch)))
+        BUFFERS.with(|b| self.integrate_on(field, i, (2.0, 0.0), &mut b.borrow_mut()))
     }
 
     pub fn compute_all(&mut self) {
