@@ -136,9 +136,18 @@ fn halvings_steer_the_first_half_from_n_128_and_the_rule_still_meets_theta_t() {
     assert!(out.rules.stats["max_decentration_deg"].as_f64().unwrap() <= p.threshold_rad().to_degrees() * (1.0 + 1e-9));
     // One history row per n; rows up to N/2 measured on halvings, the rest on the map itself.
     assert_eq!(out.history.len(), p.n);
+    let theta_deg = p.threshold_rad().to_degrees();
+    let mut above_theta = 0;
     for row in &out.history {
         assert_eq!(row.steering_level == 0, row.n > p.n / 2, "n = {} measured on level {}", row.n, row.steering_level);
+        // A halving is relaxed to θ_T or one of its pixels (360°/width), whichever is larger.
+        let pixel_deg = 360.0 / (1024 >> row.steering_level) as f64;
+        let tolerance = if row.steering_level == 0 { theta_deg } else { theta_deg.max(pixel_deg) };
+        assert!(row.max_decentration_deg <= tolerance * (1.0 + 1e-9), "n = {} on level {}: decentration {}° above {tolerance}°", row.n, row.steering_level, row.max_decentration_deg);
+        above_theta += usize::from(row.max_decentration_deg > theta_deg);
     }
+    // θ_T = 1.01° here: halvings of 256 pixels a row and coarser stop at their pixel size.
+    assert!(above_theta > 0, "no halving stopped above θ_T");
     let exact = build(&map, &BuildParams { steering: envquad::build::Steering::Exact, ..p.clone() }, None).unwrap();
     assert_eq!(exact.rules.stats["steering_levels"], 0);
     let (a, b) = (out.rules.stats["max_weight_ratio"].as_f64().unwrap(), exact.rules.stats["max_weight_ratio"].as_f64().unwrap());

@@ -25,7 +25,9 @@
 //! **Halvings** (`Steering::Auto`, N ≥ [`HALVINGS_MIN_N`], maps below 4 Mi pixels): the first
 //! half of the insertions is relaxed on halvings of the map ([`super::steering_levels`]), each
 //! rule of n directions on the coarsest with 512 pixels a direction, then carried to the next
-//! finer one (`Growth::refine`); the cell to split is still computed on the map itself. The
+//! finer one (`Growth::refine`); the cell to split is still computed on the map itself. On a
+//! halving the tolerance is never below one of its pixels (`steering_levels::tolerance_on`):
+//! finer than that, the steps only shuffle 2×2 blocks that the finer map redoes anyway. The
 //! paper, too, steered on a sampling of the sphere coarser than the image (§3: uniform samples).
 //!
 //! **Unsplittable cells** (not treated in the paper): a cell whose mass sits in one pixel —
@@ -46,7 +48,7 @@ use super::lloyd::uniform_sphere;
 use super::output::{assemble, make_rule, rule_stats};
 use super::pyramid::PixelField;
 use super::relax::{centroid, Relaxer};
-use super::steering_levels::{coarse_levels, last_steered_on, level_for, HALVINGS_MIN_N};
+use super::steering_levels::{coarse_levels, last_steered_on, level_for, tolerance_on, HALVINGS_MIN_N};
 use super::{BuildOutput, BuildParams, HistoryRow, Progress};
 use crate::error::Result;
 use crate::random::Pcg32;
@@ -175,6 +177,16 @@ impl Growth<'_> {
         }
     }
 
+    /// The tolerance of a relaxation on `field` when the schedule asks for `theta`: on a
+    /// halving never below one of its pixels ([`tolerance_on`]).
+    fn tolerance(&self, field: &PixelField, theta: f64) -> f64 {
+        if self.fine.is_some() {
+            tolerance_on(field.map(), theta)
+        } else {
+            theta
+        }
+    }
+
     fn push_history(&mut self, r: &Relaxer, own: &Option<Ownership>, iteration: usize) -> f64 {
         let mw = self.max_weight(r, own);
         self.history.push(HistoryRow {
@@ -208,7 +220,7 @@ impl Growth<'_> {
             }
             let (old_dir, new_dir) = split_directions(&r.cells[i], r.sites[i]);
             r.over_relaxation = if own.is_some() { super::OWNED_OVER_RELAXATION } else { super::LOCAL_OVER_RELAXATION };
-            let theta_n = self.p.schedule.threshold_at(self.theta, r.len() + 1, self.p.n);
+            let theta_n = self.tolerance(field, self.p.schedule.threshold_at(self.theta, r.len() + 1, self.p.n));
             let rounds = match own {
                 Some(o) => {
                     changed.clear();
@@ -247,7 +259,8 @@ impl Growth<'_> {
         let iters = match &mut own {
             Some(o) => {
                 r.update_owned(o, &[0]);
-                r.relax_owned(o, &[0], self.theta, self.p.max_iterations).0
+                let theta = self.tolerance(field, self.theta);
+                r.relax_owned(o, &[0], theta, self.p.max_iterations).0
             }
             None => r.relax_global(self.theta, self.p.max_iterations).0,
         };
@@ -265,7 +278,7 @@ impl Growth<'_> {
         let mut own = Ownership::from_sites(field, &r.sites);
         let all: Vec<u32> = (0..n as u32).collect();
         r.update_owned(&own, &all);
-        let theta_n = self.p.schedule.threshold_at(self.theta, n, self.p.n);
+        let theta_n = self.tolerance(field, self.p.schedule.threshold_at(self.theta, n, self.p.n));
         self.local_rounds += r.relax_owned(&mut own, &all, theta_n, self.p.max_iterations).0;
         (r, own)
     }

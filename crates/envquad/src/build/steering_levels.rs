@@ -25,6 +25,25 @@ pub const STEERING_PIXELS_PER_CELL: usize = 512;
 /// 1.35 → 1.86), over N = 128…1024 only from 1.181 to 1.195.
 pub const HALVINGS_MIN_N: usize = 128;
 
+/// The tolerance of the relaxation on the halving `level_map` when the rule's schedule asks
+/// for `theta_n` (radians): never below the angular size of one of its pixels (the larger of
+/// its column width at the equator, `2π/W`, and its row height, `π/H`).
+///
+/// A halving's cell and the same cell on the map itself have centroids a fraction of a
+/// halving pixel apart (the 2×2 blocks along the boundary), and a step of one direction
+/// hands over whole blocks, so a tolerance below a pixel chases the blocks' granularity:
+/// work that the relaxation on the finer map redoes anyway. With N = 3000 on a 1024×512 map
+/// (θ_T = 0.21°, pixels of 0.70° on the 512×256 halving) st_fagans_interior made 32 000 of
+/// its 100 000 moves, 0.72 of 2.37 s, on that halving; with the floor the build takes
+/// 2.10 s, rooitou_park 1.92 → 1.49 s, forest_slope 1.57 → 1.36 s, studio_small_03 2.05 →
+/// 2.07 s, the same max-weight ratios at N = 3000. Over N = 128…1024 on five shared maps
+/// the mean ratio went from 1.194 to 1.189 (max 1.578 → 1.530), the summed time −10%; half a
+/// pixel gave 1.197, two pixels 1.199 with a max of 1.88 (2026-12-15, fourth session).
+pub(crate) fn tolerance_on(level_map: &EnvMap, theta_n: f64) -> f64 {
+    let (w, h) = (level_map.width().max(1) as f64, level_map.height().max(1) as f64);
+    theta_n.max((std::f64::consts::TAU / w).max(std::f64::consts::PI / h))
+}
+
 /// The lat-long map `map` at half the resolution: each pixel the solid-angle-weighted mean of
 /// a 2×2 block, so the block's energy is kept. `None` unless `map` is lat-long with even sides.
 pub(crate) fn halve(map: &EnvMap) -> Option<EnvMap> {
@@ -120,5 +139,10 @@ mod tests {
         assert_eq!(last_steered_on(&pixels, 1, 256), 128);
         assert_eq!(last_steered_on(&pixels, 3, 3000), 16);
         assert_eq!(last_steered_on(&pixels, 0, 3000), 3000);
+        // Tolerances: a pixel of the halving at least, the schedule's when that is larger.
+        let px = std::f64::consts::TAU / 512.0;
+        assert_eq!(tolerance_on(&levels[0], 0.2f64.to_radians()), px);
+        assert_eq!(tolerance_on(&levels[0], 1.0f64.to_radians()), 1.0f64.to_radians());
+        assert_eq!(tolerance_on(&levels[1], 0.2f64.to_radians()), 2.0 * px);
     }
 }
