@@ -266,6 +266,7 @@ impl Ownership {
             old_planes,
             old_dirs,
             k_safe_cos,
+            last_bisector: (NONE, Vec3::ZERO),
         };
         if t.own.flat {
             let scan = match *mv {
@@ -386,6 +387,8 @@ struct Traversal<'a, 'f, 'm> {
     old_dirs: Vec<Vec3>,
     /// A pixel of k whose dot product with `b` exceeds this stays k's (see [`Ownership::apply`]).
     k_safe_cos: f64,
+    /// The last site whose bisector with `b` a node was tested against, and its unit normal.
+    last_bisector: (u32, Vec3),
 }
 
 /// Pixel transfers summed per (from, to) pair: a leaf or a scan rarely has more than a few
@@ -436,6 +439,16 @@ impl Traversal<'_, '_, '_> {
         }
     }
 
+    /// The unit normal `b − ω_o` of the bisector of `b` and site `o`, cached for the last `o`:
+    /// neighbouring nodes mostly carry the same label.
+    #[inline]
+    fn bisector_with(&mut self, o: u32) -> Vec3 {
+        if self.last_bisector.0 != o {
+            self.last_bisector = (o, (self.b - self.sites[o as usize]).normalized());
+        }
+        self.last_bisector.1
+    }
+
     /// Can `node` hold a pixel of k's new cell?
     #[inline]
     fn may_hold_new(&self, node: &Node) -> bool {
@@ -460,7 +473,7 @@ impl Traversal<'_, '_, '_> {
         // k's new region for k's own, both cells' regions only for a mixed node.
         if label != MIXED && label != k {
             // Only k can take pixels from their owner o: those on b's side of their bisector.
-            let v = (self.b - self.sites[label as usize]).normalized();
+            let v = self.bisector_with(label);
             if wholly_outside(node, v) {
                 return label;
             }

@@ -85,7 +85,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
     }
 
     /// Runs `f(candidates, half_rho, scratch)` on the sites within a growing radius `ρ` of
-    /// site `i` (sorted nearest first; `half_rho = None` once they are all other sites) until
+    /// site `i` (the nearest [`SORTED_CANDIDATES`] first, by distance; `half_rho = None` once they are all other sites) until
     /// it returns a result; `f` returns `None` when the cell reaches beyond `ρ/2`.
     fn with_candidates<R>(&self, i: usize, bufs: &mut Buffers, mut f: impl FnMut(&[u32], Option<f64>, &mut Scratch) -> Option<R>) -> R {
         let Buffers { scratch, cand, keyed } = bufs;
@@ -99,10 +99,20 @@ impl<'f, 'm> Relaxer<'f, 'm> {
             } else {
                 self.grid.query(&self.sites, s, rho, i as u32, cand);
             }
-            // Nearest first: the polygon shrinks fastest and exclusions are found early.
+            // Nearest first: the polygon shrinks fastest and exclusions are found early. Only
+            // the nearest `SORTED_CANDIDATES` are ordered: they give the cell's polygon (or
+            // nearly), whose reach then rules out the rest with one dot product each
+            // (`polygon::reach_cos`), so ordering those would be wasted — a large cell has
+            // hundreds of candidates.
             keyed.clear();
             keyed.extend(cand.iter().map(|&j| (-self.sites[j as usize].dot(s), j)));
-            keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            let nearer = |a: &(f64, u32), b: &(f64, u32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+            if keyed.len() > SORTED_CANDIDATES {
+                keyed.select_nth_unstable_by(SORTED_CANDIDATES, nearer);
+                keyed[..SORTED_CANDIDATES].sort_unstable_by(nearer);
+            } else {
+                keyed.sort_unstable_by(nearer);
+            }
             cand.clear();
             cand.extend(keyed.iter().map(|k| k.1));
             let half_rho = if complete { None } else { Some(0.5 * rho - 1e-7) };
@@ -372,6 +382,10 @@ impl<'f, 'm> Relaxer<'f, 'm> {
 fn next_rho(radius_cos: f64) -> f64 {
     2.0 * radius_cos.clamp(-1.0, 1.0).acos() * 1.15 + 1e-5
 }
+
+/// How many of a cell's candidates, nearest first, are clipped in order of distance (see
+/// `Relaxer::with_candidates`).
+const SORTED_CANDIDATES: usize = 12;
 
 /// Per-thread buffers of a cell computation.
 #[derive(Default)]
