@@ -35,10 +35,11 @@ pub const HALVINGS_MIN_N: usize = 128;
 /// work that the relaxation on the finer map redoes anyway. With N = 3000 on a 1024×512 map
 /// (θ_T = 0.21°, pixels of 0.70° on the 512×256 halving) st_fagans_interior made 32 000 of
 /// its 100 000 moves, 0.72 of 2.37 s, on that halving; with the floor the build takes
-/// 2.10 s, rooitou_park 1.92 → 1.49 s, forest_slope 1.57 → 1.36 s, studio_small_03 2.05 →
-/// 2.07 s, the same max-weight ratios at N = 3000. Over N = 128…1024 on five shared maps
-/// the mean ratio went from 1.194 to 1.189 (max 1.578 → 1.530), the summed time −10%; half a
-/// pixel gave 1.197, two pixels 1.199 with a max of 1.88 (2026-12-15, fourth session).
+/// 1.99 s, rooitou_park 1.92 → 1.47 s, forest_slope 1.57 → 1.37 s, studio_small_03 2.05 →
+/// 2.12 s, the same max-weight ratios at N = 3000. Over N = 128…1024 on five shared maps
+/// the mean ratio went from 1.194 to 1.192 (max 1.578 → 1.521), the summed time −12%; a floor
+/// of half a pixel gave 1.197, of two pixels 1.199 with a max of 1.88 (both measured with the
+/// floor on the insertions only; 2026-12-15, fourth session).
 pub(crate) fn tolerance_on(level_map: &EnvMap, theta_n: f64) -> f64 {
     let (w, h) = (level_map.width().max(1) as f64, level_map.height().max(1) as f64);
     theta_n.max((std::f64::consts::TAU / w).max(std::f64::consts::PI / h))
