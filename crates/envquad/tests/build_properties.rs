@@ -130,7 +130,7 @@ fn halvings_steer_the_first_half_from_n_128_and_the_rule_still_meets_theta_t() {
     let p = BuildParams { n: HALVINGS_MIN_N, ..Default::default() };
     let out = build(&map, &p, None).unwrap();
     let levels = out.rules.stats["steering_levels"].as_u64().unwrap();
-    // 1024×512: n = 1 on 32×16 (512 pixels a direction), … up to n = 64 on 512×256.
+    // 1024×512: n ≤ 2 on 32×16 (256 pixels a direction), … up to n = 64 on 256×128.
     assert_eq!(levels, 5, "halvings used");
     assert_eq!(out.rules.stats["converged"], true);
     assert!(out.rules.stats["max_decentration_deg"].as_f64().unwrap() <= p.threshold_rad().to_degrees() * (1.0 + 1e-9));

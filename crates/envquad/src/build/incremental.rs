@@ -24,7 +24,7 @@
 //!
 //! **Halvings** (`Steering::Auto`, N ≥ [`HALVINGS_MIN_N`], maps below 4 Mi pixels): the first
 //! half of the insertions is relaxed on halvings of the map ([`super::steering_levels`]), each
-//! rule of n directions on the coarsest with 512 pixels a direction, then carried to the next
+//! rule of n directions on the coarsest with 256 pixels a direction, then carried to the next
 //! finer one (`Growth::refine`); the cell to split is still computed on the map itself. On a
 //! halving the tolerance is never below one of its pixels (`steering_levels::tolerance_on`):
 //! finer than that, the steps only shuffle 2×2 blocks that the finer map redoes anyway. The

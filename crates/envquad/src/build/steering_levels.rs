@@ -17,7 +17,14 @@ use crate::image::RgbImage;
 /// The least number of pixels of a mean cell (of area 4π/n) of the map a rule of n
 /// directions is relaxed on, unless that is the map itself: n is steered on the coarsest
 /// halving with at least this many pixels per direction.
-pub const STEERING_PIXELS_PER_CELL: usize = 512;
+///
+/// Chosen by the mean max-weight ratio over N = 128, 160, 192, 256, 320, 384, 512, 768, 1024,
+/// 2048, 3000 on five shared maps (55 builds, with [`tolerance_on`]'s floor; 2026-12-15, fourth
+/// session): 512 pixels 1.173 (max 1.521) in 25.6 s, **256: 1.174 (max 1.551) in 19.1 s**, 192:
+/// 1.177 in 17.3 s, 128: 1.190 (max 1.76) in 15.4 s. Before the floor, whose coarse levels
+/// chased a tolerance below their pixels, 512 was chosen (over N = 40…512: 256 gave 1.298
+/// against 1.293, at a smaller saving).
+pub const STEERING_PIXELS_PER_CELL: usize = 256;
 
 /// Rules of fewer directions are steered on the map itself: they take at most 0.2 s on a
 /// 1024×512 map without halvings, and halvings cost them more — over N = 16…256 on five
@@ -132,13 +139,14 @@ mod tests {
         assert_eq!(dims, [(512, 256), (256, 128), (128, 64), (64, 32), (32, 16)]);
         let mut pixels = vec![1024 * 512];
         pixels.extend(levels.iter().map(|m| m.width() * m.height()));
-        for (n, level) in [(1, 5), (2, 4), (4, 4), (5, 3), (16, 3), (17, 2), (64, 2), (65, 1), (256, 1), (257, 0), (5000, 0)] {
+        // 256 pixels a direction: n ≤ 2 on 32×16, ≤ 8 on 64×32, …, ≤ 512 on 512×256.
+        for (n, level) in [(1, 5), (2, 5), (3, 4), (8, 4), (9, 3), (32, 3), (33, 2), (128, 2), (129, 1), (512, 1), (513, 0), (5000, 0)] {
             assert_eq!(level_for(&pixels, n), level, "n = {n}");
         }
         // Never more than half of N off the map itself, and no more than the level can hold.
-        assert_eq!(last_steered_on(&pixels, 1, 3000), 256);
+        assert_eq!(last_steered_on(&pixels, 1, 3000), 512);
         assert_eq!(last_steered_on(&pixels, 1, 256), 128);
-        assert_eq!(last_steered_on(&pixels, 3, 3000), 16);
+        assert_eq!(last_steered_on(&pixels, 3, 3000), 32);
         assert_eq!(last_steered_on(&pixels, 0, 3000), 3000);
         // Tolerances: a pixel of the halving at least, the schedule's when that is larger.
         let px = std::f64::consts::TAU / 512.0;
