@@ -316,10 +316,15 @@ pub(crate) fn relax_incremental<'f, 'm>(
     let mut g = Growth { p, theta, norm, progress, history, dominated_splits: 0, local_rounds: 0, coarse_cell_evals: 0, coarse_moves: 0, level: start_level as u32, fine: Some(field) };
     let mut sites = vec![first];
     for level in (1..=start_level).rev() {
-        // The last n this level steers (`last_steered_on`); a level with nothing to insert is
-        // skipped (the first level used relaxes the first direction).
+        // The last n this level steers (`last_steered_on`). Until the first level in use (it
+        // relaxes the first direction) a level with nothing to insert is skipped; after it,
+        // such a level still refines the rule carried over on its way to the map itself
+        // (`Growth::refine` at its finer tolerance): at N = 256, where n ≤ 128 is steered on
+        // 256×128 and coarser, passing through 512×256 took st_fagans_interior from 0.199 to
+        // 0.180 s (refining 1.4° → 0.72° on the map itself took 743 moves, 0.05 s), and the
+        // mean max-weight ratio over N = 128…3000 on five maps from 1.174 to 1.171.
         let until = last_steered_on(&pixels, level, p.n);
-        if until <= sites.len() {
+        if until <= sites.len() && g.history.is_empty() {
             continue;
         }
         let lf = PixelField::new(&level_maps[level - 1], norm);
