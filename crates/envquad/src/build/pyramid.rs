@@ -287,18 +287,21 @@ impl<'a> PixelField<'a> {
         let (w, h) = (self.map.width() as u32, self.map.height() as u32);
         let blank = |x0, y0, x1, y1| Node { center: Vec3::ZERO, cos_r: -1.0, sin_r: 0.0, x0, y0, x1, y1, first_child: 0, child_count: 0, valid: false };
         // Breadth-first layout: children always follow their parent, so a reverse sweep is bottom-up.
-        let mut nodes = vec![blank(0, 0, w, h)];
+        // About 4/3 as many nodes as leaves.
+        let mut nodes = Vec::with_capacity((w as usize * h as usize / (leaf * leaf) as usize + 1) * 4 / 3 + 16);
+        nodes.push(blank(0, 0, w, h));
         let mut i = 0;
+        // A side of `len` pixels from `a`: halved while longer than a leaf.
+        let halves = |a: u32, len: u32| if len > leaf { ([(a, a + len / 2), (a + len / 2, a + len)], 2) } else { ([(a, a + len), (0, 0)], 1) };
         while i < nodes.len() {
             let n = nodes[i];
             let (nw, nh) = (n.x1 - n.x0, n.y1 - n.y0);
             if nw > leaf || nh > leaf {
-                let xs: Vec<(u32, u32)> = if nw > leaf { vec![(n.x0, n.x0 + nw / 2), (n.x0 + nw / 2, n.x1)] } else { vec![(n.x0, n.x1)] };
-                let ys: Vec<(u32, u32)> = if nh > leaf { vec![(n.y0, n.y0 + nh / 2), (n.y0 + nh / 2, n.y1)] } else { vec![(n.y0, n.y1)] };
+                let ((xs, nx), (ys, ny)) = (halves(n.x0, nw), halves(n.y0, nh));
                 nodes[i].first_child = nodes.len() as u32;
-                nodes[i].child_count = (xs.len() * ys.len()) as u8;
-                for &(y0, y1) in &ys {
-                    for &(x0, x1) in &xs {
+                nodes[i].child_count = (nx * ny) as u8;
+                for &(y0, y1) in &ys[..ny] {
+                    for &(x0, x1) in &xs[..nx] {
                         nodes.push(blank(x0, y0, x1, y1));
                     }
                 }
