@@ -19,7 +19,7 @@ use crate::image::RgbImage;
 /// halving with at least this many pixels per direction.
 ///
 /// Chosen by the mean max-weight ratio over N = 128, 160, 192, 256, 320, 384, 512, 768, 1024,
-/// 2048, 3000 on five shared maps (55 builds, with [`tolerance_on`]'s floor; 2026-12-15, fourth
+/// 2048, 3000 on five shared maps (55 builds, with `tolerance_on`'s floor; 2026-12-15, fourth
 /// session): 512 pixels 1.173 (max 1.521) in 25.6 s, **256: 1.174 (max 1.551) in 19.1 s**, 192:
 /// 1.177 in 17.3 s, 128: 1.190 (max 1.76) in 15.4 s. Before the floor, whose coarse levels
 /// chased a tolerance below their pixels, 512 was chosen (over N = 40…512: 256 gave 1.298
