@@ -62,9 +62,10 @@ pub(crate) struct Shape {
     pub poly_radius_cos: Option<f64>,
 }
 
-/// The cell of `sites[s]` among `all_candidates` (in any order; nearest first clips fastest) as a polygon: its
-/// bounding bisectors go to `scratch.planes` — the polygon's edges plus any bisector passing
-/// within 1e-9 of a vertex, or every candidate for a cell beyond the hemisphere's square.
+/// The cell of `sites[s]` among `all_candidates` (in any order; nearest first clips fastest)
+/// as a polygon: its bounding bisectors go to `scratch.planes` — the polygon's edges plus any
+/// bisector passing within 1e-9 of a vertex, or every candidate for a cell beyond the
+/// hemisphere's square.
 /// `None` when `half_rho` is given and the cell reaches beyond it (see [`integrate_cell`]).
 pub(crate) fn cell_shape(sites: &[Vec3], s: u32, all_candidates: &[u32], half_rho: Option<f64>, scratch: &mut Scratch) -> Option<Shape> {
     let sd = sites[s as usize];
@@ -125,9 +126,9 @@ pub(crate) fn may_meet(node: &Node, cap: &Cap) -> bool {
 }
 
 /// Integrates the cell of `sites[s]` against `candidates` (indices into `sites`, not
-/// containing `s`; any order, nearest first is fastest). `half_rho` is `ρ/2` (< π/2) when the candidates
-/// are the sites within `ρ`, or `None` when they are all other sites. Returns `None` when
-/// the cell reaches beyond `ρ/2`.
+/// containing `s`; any order, nearest first is fastest). `half_rho` is `ρ/2` (< π/2) when the
+/// candidates are the sites within `ρ`, or `None` when they are all other sites. Returns
+/// `None` when the cell reaches beyond `ρ/2`.
 ///
 /// With `coarse = (coarse_cos, coarse_mass)`, an undecided node whose cap radius is at most
 /// `acos(coarse_cos)` and whose mass is at most `coarse_mass` is not opened: it goes wholly

@@ -85,8 +85,9 @@ impl<'f, 'm> Relaxer<'f, 'm> {
     }
 
     /// Runs `f(candidates, half_rho, scratch)` on the sites within a growing radius `ρ` of
-    /// site `i` (the nearest [`SORTED_CANDIDATES`] first, by distance; `half_rho = None` once they are all other sites) until
-    /// it returns a result; `f` returns `None` when the cell reaches beyond `ρ/2`.
+    /// site `i` (the nearest [`SORTED_CANDIDATES`] first, by distance; `half_rho = None` once
+    /// they are all other sites) until it returns a result; `f` returns `None` when the cell
+    /// reaches beyond `ρ/2`.
     fn with_candidates<R>(&self, i: usize, bufs: &mut Buffers, mut f: impl FnMut(&[u32], Option<f64>, &mut Scratch) -> Option<R>) -> R {
         let Buffers { scratch, cand, keyed } = bufs;
         let mut rho = self.rho_hint[i].max(1e-6);
