@@ -46,6 +46,18 @@ pub(crate) struct Scratch {
     poly_tmp: Polygon,
 }
 
+impl Scratch {
+    /// The polygon of the last [`cell_shape`] that returned one (`poly_radius_cos` set): each
+    /// vertex with the site whose bisector is the edge from it to the next vertex.
+    pub fn polygon_edges(&self, out: &mut Vec<(Vec3, u32)>) {
+        out.clear();
+        out.extend(self.poly.vertices.iter().zip(&self.poly.edge_of).filter_map(|(&v, e)| e.map(|t| (v, t))));
+        if out.len() != self.poly.vertices.len() {
+            out.clear();
+        }
+    }
+}
+
 const EPS: f64 = 1e-12;
 
 /// A cap `(centre, cos r, sin r)` with `r < π/2`.

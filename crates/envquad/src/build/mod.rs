@@ -27,6 +27,7 @@ pub mod norm;
 mod output;
 mod ownership;
 mod polygon;
+mod polygon_rows;
 pub mod pyramid;
 pub mod regions;
 mod relax;

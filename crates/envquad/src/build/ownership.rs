@@ -25,7 +25,8 @@
 //! scratch at the end). Pixel counts are integers and stay exact: a cell whose lit-pixel
 //! count is zero has no mass, whatever rounding left in its float sums.
 
-use super::cap_rows::{clip_run, enclosing_cap, for_each_run, PolarCap};
+use super::cap_rows::{clip_run, enclosing_cap, for_each_run, Columns, PolarCap};
+use super::polygon_rows::PolygonRows;
 use super::cell::{may_meet, Cap};
 use super::pyramid::{pixel_energy_mass, Moments, Node, PixelField};
 use crate::sphere::Vec3;
@@ -63,6 +64,10 @@ pub(crate) struct Ownership {
     /// cache per-cell facts.
     pub version: Vec<u64>,
     moves: u64,
+    /// The old and new polygon of a flat move's site (buffers of [`Traversal::scan_band`]).
+    band: Box<(PolygonRows, PolygonRows)>,
+    /// [`BAND_MIN_ROWS`] (tests lower it to exercise both kinds of flat scan on small maps).
+    band_min_rows: f64,
 }
 
 /// The sums of a set of pixels that a Lloyd step (the mass centroid) and the choice of the
@@ -139,13 +144,19 @@ impl Sums {
 
 /// One site's change, as [`Ownership::apply`] needs it (`sites[site]` must already hold the
 /// site's new direction).
+#[derive(Clone, Copy)]
 pub(crate) enum Move<'a> {
     /// `site` moved from `from`. `old_planes` are the bisectors of its cell before the move (its
     /// natural neighbours), `old_bound` a cap holding that cell (`None`: do not prune). The new
     /// cell needs no polygon on the pyramid: it lies on the new direction's side of every
     /// other site's bisector, in particular of the old neighbours'. A flat ownership scans
     /// pixels instead and needs `new_bound`, a cap holding the new cell (`None`: scan all).
-    Moved { site: u32, from: Vec3, old_planes: &'a [u32], old_bound: Option<Cap>, new_bound: Option<Cap> },
+    ///
+    /// `old_poly` and `new_poly` (a flat scan's, empty when unknown) are the old cell's polygon
+    /// and a polygon holding the new cell, each vertex with the site whose bisector is the
+    /// edge to the next vertex; with both, a flat scan takes only the rows' columns they may
+    /// cover ([`Traversal::scan_band`]).
+    Moved { site: u32, from: Vec3, old_planes: &'a [u32], old_bound: Option<Cap>, new_bound: Option<Cap>, old_poly: &'a [(Vec3, u32)], new_poly: &'a [(Vec3, u32)] },
     /// `site` was just inserted and owns nothing yet; `planes` bound its cell and `bound` holds it.
     Inserted { site: u32, planes: &'a [u32], bound: Option<Cap> },
 }
@@ -156,7 +167,7 @@ impl Ownership {
         let mut node_owner = vec![NONE; field.nodes.len()];
         node_owner[0] = if field.nodes[0].valid { 0 } else { NONE };
         let (w, h) = (field.map().width(), field.map().height());
-        Ownership { node_owner, pixel_owner: vec![0; w * h], flat: false, moments: vec![Sums::of(&field.total)], version: vec![0], moves: 0 }
+        Ownership { node_owner, pixel_owner: vec![0; w * h], flat: false, moments: vec![Sums::of(&field.total)], version: vec![0], moves: 0, band: Default::default(), band_min_rows: BAND_MIN_ROWS }
     }
 
     /// The exact ownership of `sites` (each pixel to the largest dot product, ties to the
@@ -166,7 +177,7 @@ impl Ownership {
     pub fn from_sites(field: &PixelField, sites: &[Vec3]) -> Self {
         let (w, h) = (field.map().width(), field.map().height());
         let n = sites.len();
-        let mut own = Ownership { node_owner: vec![NONE; field.nodes.len()], pixel_owner: vec![0; w * h], flat: false, moments: vec![Sums::default(); n], version: vec![0; n], moves: 0 };
+        let mut own = Ownership { node_owner: vec![NONE; field.nodes.len()], pixel_owner: vec![0; w * h], flat: false, moments: vec![Sums::default(); n], version: vec![0; n], moves: 0, band: Default::default(), band_min_rows: BAND_MIN_ROWS };
         let all: Vec<u32> = (0..n as u32).collect();
         own.label(field, sites, 0, &all);
         own
@@ -274,7 +285,10 @@ impl Ownership {
                 Move::Moved { .. } => None,
                 Move::Inserted { bound, .. } => bound,
             };
-            t.scan(scan);
+            match (*mv, scan) {
+                (Move::Moved { from, old_poly, new_poly, .. }, Some(cap)) if !old_poly.is_empty() && !new_poly.is_empty() && t.band_pays(cap, from) => t.scan_band(cap, from, old_poly, new_poly),
+                _ => t.scan(scan),
+            }
             return;
         }
         let unit = |from: Vec3, planes: &[u32]| planes.iter().map(|&j| (from - sites[j as usize]).normalized()).collect::<Vec<_>>();
@@ -402,6 +416,10 @@ struct Transfers {
 /// The number of pixels of a mean cell below which a flat ownership is used
 /// ([`Ownership::flat_pays`]).
 pub(crate) const FLAT_MAX_CELL_PIXELS: usize = 1024;
+
+/// The radius, in rows, of the cap holding a flat move's cells from which the move scans only
+/// the columns of the cells' polygons ([`Traversal::scan_band`]) instead of the cap's.
+const BAND_MIN_ROWS: f64 = 16.0;
 
 /// True when `node`'s cap lies wholly on the positive side of plane `n`.
 #[inline]
@@ -632,6 +650,98 @@ impl Traversal<'_, '_, '_> {
         self.flush(&mut tr);
     }
 
+    /// Whether [`Traversal::scan_band`] should take a flat move from `from` whose cells lie in
+    /// `cap`: when the cap's radius spans at least [`BAND_MIN_ROWS`] rows, and k's old and new
+    /// directions are not within 1e-4 of an old neighbour — there the margins of
+    /// [`PolygonRows`] on the unit bisector normals would no longer dominate the rounding of the
+    /// owners' dot products, scaled by the sites' distance.
+    fn band_pays(&self, cap: Cap, from: Vec3) -> bool {
+        let rows = cap.2.atan2(cap.1) * self.field.map().height() as f64 / std::f64::consts::PI;
+        let apart = |d: Vec3| self.old_dirs.iter().all(|&o| (d - o).length_squared() >= 1e-8);
+        rows >= self.own.band_min_rows && apart(from) && apart(self.b)
+    }
+
+    /// A flat ownership's move of k from `from` to `b`, as [`Traversal::scan`] but in each row
+    /// of `cap` (holding the old and the new cell) only the columns that k's old cell or `b`'s
+    /// side of the old neighbours' bisectors may cover ([`PolygonRows`]; that region holds k's
+    /// new cell): a pixel outside both is not k's and cannot become k's — an old neighbour
+    /// beats `b` there, and its owner is at least as near as that neighbour. Within the
+    /// columns surely on `b`'s side of every old neighbour's bisector ([`PolygonRows::holds`])
+    /// k's pixels stay k's and are not judged (see [`Traversal::judge`]).
+    fn scan_band(&mut self, cap: Cap, from: Vec3, old_poly: &[(Vec3, u32)], new_poly: &[(Vec3, u32)]) {
+        let field = self.field;
+        let map = field.map();
+        let w = map.width();
+        let tables = field.latlong_tables().expect("a flat ownership is lat-long");
+        let rot = map.world_from_env;
+        let mut band = std::mem::take(&mut self.own.band);
+        let (old, new) = &mut *band;
+        old.set(from, old_poly, self.sites, &rot);
+        new.set(self.b, new_poly, self.sites, &rot);
+        let c = rot.apply_inverse(cap.0);
+        let pc = PolarCap::new(c, cap.1);
+        let (_, phi_c) = crate::sphere::theta_phi_from_direction(c);
+        let rad_per_col = std::f64::consts::TAU / w as f64;
+        let col_of = |phi: f64| phi / rad_per_col - 0.5;
+        let wi = w as i64;
+        let mut tr = Transfers::default();
+        // Unwrapped columns [a, b] (fewer than a row) of row y, judged or (`own`) only k's
+        // pixels skipped.
+        let run = |t: &mut Self, tr: &mut Transfers, y: usize, a: i64, b: i64, own: bool| {
+            if a > b {
+                return;
+            }
+            let start = a.rem_euclid(wi) as usize;
+            let len = (b - a + 1) as usize;
+            let runs = if start + len <= w { [(start, start + len), (0, 0)] } else { [(start, w), (0, start + len - w)] };
+            for (x0, x1) in runs {
+                if own {
+                    t.skip_own(tr, y, x0, x1);
+                } else {
+                    t.scan_run(tr, y, x0, x1);
+                }
+            }
+        };
+        for y in pc.rows(tables) {
+            let (f, l) = match pc.columns(tables, y, true) {
+                Columns::None => continue,
+                Columns::All => {
+                    let f = col_of(phi_c).floor() as i64 - wi / 2;
+                    (f, f + wi - 1)
+                }
+                Columns::Range(f, l) => (f, l),
+            };
+            let (wl, wh) = (f as f64 * rad_per_col, (l + 1) as f64 * rad_per_col);
+            let (st, ct) = (tables.sin_theta[y], tables.cos_theta[y]);
+            let new_span = new.row(st, ct, wl, wh);
+            let span = match (old.row(st, ct, wl, wh), new_span) {
+                (Some(a), Some(b)) => (a.0.min(b.0), a.1.max(b.1)),
+                (Some(a), None) | (None, Some(a)) => a,
+                (None, None) => continue,
+            };
+            let first = (col_of(span.0).ceil() as i64).max(f);
+            let last = (col_of(span.1).floor() as i64).min(l);
+            if first > last {
+                continue;
+            }
+            // The columns surely inside b's side of every old neighbour's bisector: a pixel of
+            // k there stays k's; one of another site is judged.
+            let inner = new_span
+                .map(|(lo, hi)| ((col_of(lo).ceil() as i64 + 1).max(first), (col_of(hi).floor() as i64 - 1).min(last)))
+                .filter(|&(x1, x2)| x1 <= x2 && new.holds(tables, y, x1, x2));
+            match inner {
+                Some((x1, x2)) => {
+                    run(self, &mut tr, y, first, x1 - 1, false);
+                    run(self, &mut tr, y, x1, x2, true);
+                    run(self, &mut tr, y, x2 + 1, last, false);
+                }
+                None => run(self, &mut tr, y, first, last, false),
+            }
+        }
+        self.flush(&mut tr);
+        self.own.band = band;
+    }
+
     /// Pixels `[x0, x1)` of row `y` whose centres lie well inside k's safe cap: k's stay k's,
     /// others are judged.
     #[inline]
@@ -737,9 +847,14 @@ mod tests {
                     // Rebuilt from scratch: the same owners and sums, and moves go on from there.
                     own = Ownership::from_sites(&field, &r.sites);
                 } else if step == 60 && projection == Projection::LatLong {
-                    // From here on the moves scan the pixels of a flat ownership.
+                    // From here on the moves scan the pixels of a flat ownership: until step
+                    // 75 only the columns of the cells' polygons (`Traversal::scan_band`, for
+                    // any cell size), then those of the cap around them (on these small maps).
                     own.flatten(&field);
                     assert!(own.is_flat());
+                    own.band_min_rows = 0.0;
+                } else if step == 75 {
+                    own.band_min_rows = BAND_MIN_ROWS;
                 } else if r.len() < 24 && step % 3 == 0 {
                     r.insert_owned(&mut own, uniform_sphere(&mut rng), 0, &mut changed);
                 } else {

@@ -32,6 +32,8 @@ pub(crate) struct Relaxer<'f, 'm> {
     /// weights and the convergence test always use exact cells.
     pub coarse: bool,
     planes_buf: Vec<u32>,
+    /// The polygons of a move's old and new cell (see [`Move::Moved`]).
+    poly_bufs: (Vec<(Vec3, u32)>, Vec<(Vec3, u32)>),
 }
 
 /// The mass centroid of a cell (§3: "the average of these closest points"), or `None` for a
@@ -49,7 +51,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         let n = sites.len();
         let grid = SiteGrid::new(&sites);
         let rho0 = initial_rho(n.max(1));
-        Relaxer { field, sites, cells: vec![Cell::default(); n], decentration: vec![0.0; n], rho_hint: vec![rho0; n], grid, expected, cell_evals: 0, over_relaxation: 1.0, coarse: false, planes_buf: Vec::new() }
+        Relaxer { field, sites, cells: vec![Cell::default(); n], decentration: vec![0.0; n], rho_hint: vec![rho0; n], grid, expected, cell_evals: 0, over_relaxation: 1.0, coarse: false, planes_buf: Vec::new(), poly_bufs: Default::default() }
     }
 
     pub fn len(&self) -> usize {
@@ -147,13 +149,20 @@ impl<'f, 'm> Relaxer<'f, 'm> {
     }
 
     /// The polygon of site `i`'s cell for the current sites: a cap holding it and its
-    /// bounding bisectors (see [`cell_shape`]); updates the site's candidate radius.
-    fn shape(&mut self, i: usize, planes: &mut Vec<u32>) -> Shape {
+    /// bounding bisectors (see [`cell_shape`]), and its edges in `poly` when asked for (empty
+    /// without a polygon); updates the site's candidate radius.
+    fn shape(&mut self, i: usize, planes: &mut Vec<u32>, poly: Option<&mut Vec<(Vec3, u32)>>) -> Shape {
         let shape = BUFFERS.with(|b| {
             let bufs = &mut *b.borrow_mut();
             let shape = self.with_candidates(i, bufs, |cand, half_rho, scratch| cell_shape(&self.sites, i as u32, cand, half_rho, scratch));
             planes.clear();
             planes.extend_from_slice(&bufs.scratch.planes);
+            if let Some(poly) = poly {
+                poly.clear();
+                if shape.poly_radius_cos.is_some() {
+                    bufs.scratch.polygon_edges(poly);
+                }
+            }
             shape
         });
         if let Some(c) = shape.poly_radius_cos {
@@ -289,36 +298,50 @@ impl<'f, 'm> Relaxer<'f, 'm> {
     /// appended to `changed`, and their decentrations updated.
     pub fn move_owned(&mut self, own: &mut Ownership, i: usize, to: Vec3, changed: &mut Vec<u32>) {
         let mut old_planes = std::mem::take(&mut self.planes_buf);
-        let old = self.shape(i, &mut old_planes);
+        let (mut old_poly, mut new_poly) = std::mem::take(&mut self.poly_bufs);
+        let flat = own.is_flat();
+        let old = self.shape(i, &mut old_planes, flat.then_some(&mut old_poly));
         let from = self.sites[i];
         self.relocate(i, to);
         // The new cell is not clipped on the pyramid (see `Move::Moved`): the old neighbours'
         // bisectors prune as well — the new polygon cost 13% of the time at N = 3000 and
-        // changed nothing. A flat scan needs a cap holding it (`Relaxer::bound_among`).
-        let new_bound = if own.is_flat() {
+        // changed nothing. A flat scan needs a cap holding it and a polygon holding it
+        // (`Relaxer::bound_among`).
+        new_poly.clear();
+        let new_bound = if flat {
             let reach = old.poly_radius_cos.map_or(std::f64::consts::FRAC_PI_2, |c| c.clamp(-1.0, 1.0).acos()) + angle_between(from, to);
-            self.bound_among(i, &old_planes, reach)
+            self.bound_among(i, &old_planes, reach, &mut new_poly)
         } else {
             None
         };
-        let mv = Move::Moved { site: i as u32, from, old_planes: &old_planes, old_bound: old.bound, new_bound };
+        let mv = Move::Moved { site: i as u32, from, old_planes: &old_planes, old_bound: old.bound, new_bound, old_poly: &old_poly, new_poly: &new_poly };
         own.apply(self.field, &self.sites, &mv, changed);
         self.planes_buf = old_planes;
+        self.poly_bufs = (old_poly, new_poly);
         self.update_owned(own, changed);
         self.decentration[i] = self.owned_decentration(own, i);
     }
 
     /// A cap holding site `i`'s cell: the cap of its polygon among `planes` alone (a region
     /// holding the cell, as every site's bisector bounds it) when that polygon lies within
-    /// about `reach` of the site, else of its polygon among all sites.
-    fn bound_among(&mut self, i: usize, planes: &[u32], reach: f64) -> Option<super::cell::Cap> {
+    /// about `reach` of the site, else of its polygon among all sites; that polygon's edges go
+    /// to `poly` (empty without one).
+    fn bound_among(&mut self, i: usize, planes: &[u32], reach: f64, poly: &mut Vec<(Vec3, u32)>) -> Option<super::cell::Cap> {
         let half = (2.0 * reach).min(std::f64::consts::FRAC_PI_2 - 1e-3);
-        let quick = BUFFERS.with(|b| cell_shape(&self.sites, i as u32, planes, Some(half), &mut b.borrow_mut().scratch));
+        let quick = BUFFERS.with(|b| {
+            let scratch = &mut b.borrow_mut().scratch;
+            let shape = cell_shape(&self.sites, i as u32, planes, Some(half), scratch);
+            poly.clear();
+            if shape.is_some_and(|s| s.poly_radius_cos.is_some()) {
+                scratch.polygon_edges(poly);
+            }
+            shape
+        });
         match quick {
             Some(shape) => shape.bound,
             None => {
                 let mut all = Vec::new();
-                self.shape(i, &mut all).bound
+                self.shape(i, &mut all, Some(poly)).bound
             }
         }
     }
@@ -328,7 +351,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         let j = self.push_near(d, parent);
         own.push();
         let mut planes = std::mem::take(&mut self.planes_buf);
-        let new = self.shape(j, &mut planes);
+        let new = self.shape(j, &mut planes, None);
         let mv = Move::Inserted { site: j as u32, planes: &planes, bound: new.bound };
         own.apply(self.field, &self.sites, &mv, changed);
         self.planes_buf = planes;
