@@ -4,11 +4,13 @@
 //! (`super::ownership`) visits these pixels and decides each by the exact per-pixel test.
 
 use super::latlong_tables::LatLongTables;
+use super::polygon_rows::acos_approx;
 use crate::sphere::{theta_phi_from_direction, Vec3};
 use std::f64::consts::PI;
 
 /// Angular slack (radians) added to the cap in θ and φ: far above the rounding of the
-/// trigonometry below, far below a pixel of a 50-megapixel map (~3e-4 rad).
+/// trigonometry below and the 2.2e-8 of [`acos_approx`] (every row's half width), far below
+/// a pixel of a 50-megapixel map (~3e-4 rad).
 const SLACK_RAD: f64 = 1e-6;
 
 /// A cap in the polar coordinates of a lat-long map's frame.
@@ -69,12 +71,12 @@ impl PolarCap {
             if q > 1.0 + 1e-9 {
                 return Columns::None;
             }
-            (q - 1e-9).clamp(-1.0, 1.0).acos() + SLACK_RAD
+            acos_approx((q - 1e-9).clamp(-1.0, 1.0)) + SLACK_RAD
         } else {
             if q + 1e-9 > 1.0 {
                 return Columns::None;
             }
-            (q + 1e-9).max(-1.0).acos() - SLACK_RAD
+            acos_approx((q + 1e-9).max(-1.0)) - SLACK_RAD
         };
         let w = tables.sin_phi.len();
         if half_width >= PI {
