@@ -1,11 +1,12 @@
 //! `envquad bench`: rule-construction speed, memory and quality, printed as tables.
 //!
-//! Timing runs take the median of `--repeat` builds (the 8192×4096 run is built once).
+//! Timing runs report the median, the fastest and the slowest of `--repeat` builds (at most
+//! three of the 8192×4096 one).
 //! Figures are reported, never asserted.
 
-use crate::common::{load_embedded, loglog_slope, time_build, upsampled_with_sun, write_text, MapOptions};
+use crate::common::{load_embedded, loglog_slope, time_build, time_builds, upsampled_with_sun, write_text, MapOptions};
 use clap::Args;
-use envquad::build::{build, BuildParams, Method, Schedule, Steering};
+use envquad::build::{BuildParams, Method, Schedule, Steering};
 use envquad::envmap::EnvMap;
 use envquad::Result;
 use std::path::PathBuf;
@@ -15,7 +16,7 @@ use std::time::Instant;
 pub struct BenchArgs {
     /// 1024×512 lat-long maps to time [default: the embedded map].
     pub maps: Vec<PathBuf>,
-    /// Builds per timing (the median is reported).
+    /// Builds per timing (median, fastest and slowest are reported; at most 3 of the 8192×4096 map).
     #[arg(long, default_value_t = 3)]
     pub repeat: usize,
     /// Skip the 8192×4096 run.
@@ -62,7 +63,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
     }
     println!("threads: {} (rayon default)", rayon::current_num_threads());
     println!();
-    println!("| map | case | seconds (median of {}) | max weight ratio | max decentration ° | θ_T ° | cell evaluations | ownership moves |", a.repeat);
+    // The spread of the repeats shows how steady the machine was: on a shared host the same
+    // build can take 1.5× as long from one run to the next.
+    println!("| map | case | seconds: median of {} (min–max) | max weight ratio | max decentration ° | θ_T ° | cell evaluations | ownership moves |", a.repeat);
     println!("|---|---|---|---|---|---|---|---|");
     let coarse = Steering::Coarse;
     let exact = Steering::Exact;
@@ -81,12 +84,14 @@ pub fn run(a: BenchArgs) -> Result<()> {
     ];
     for map in &maps {
         for (name, p) in &cases {
-            let (secs, out) = time_build(map, p, a.repeat)?;
+            let (t, out) = time_builds(map, p, a.repeat)?;
             println!(
-                "| {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {} |",
+                "| {} | {} | {:.3} ({:.3}–{:.3}) | {:.3} | {:.3} | {:.3} | {} | {} |",
                 map.source.file,
                 name,
-                secs,
+                t.median,
+                t.min,
+                t.max,
                 stat(&out, "max_weight_ratio"),
                 stat(&out, "max_decentration_deg"),
                 p.threshold_rad().to_degrees(),
@@ -100,14 +105,14 @@ pub fn run(a: BenchArgs) -> Result<()> {
         let image_bytes = big.image.size_bytes() as f64;
         let reset = reset_peak_rss();
         let p = BuildParams { n: 256, ..Default::default() };
-        let t = Instant::now();
-        let out = build(&big, &p, None)?;
-        let secs = t.elapsed().as_secs_f64();
+        let (t, out) = time_builds(&big, &p, a.repeat.min(3))?;
         let peak = peak_rss_bytes().map(|b| b as f64);
         println!(
-            "| {} (8192x4096) | incremental N=256 | {:.3} (prepare {:.3}) | {:.3} | {:.3} | {:.3} | {} | {} |",
+            "| {} (8192x4096) | incremental N=256 | {:.3} ({:.3}–{:.3}; prepare {:.3}) | {:.3} | {:.3} | {:.3} | {} | {} |",
             big.source.file,
-            secs,
+            t.median,
+            t.min,
+            t.max,
             stat(&out, "prepare_seconds"),
             stat(&out, "max_weight_ratio"),
             stat(&out, "max_decentration_deg"),

@@ -128,13 +128,23 @@ pub fn csv_field(s: &str) -> std::borrow::Cow<'_, str> {
 }
 
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+/// Wall-clock seconds of repeated builds.
+#[derive(Clone, Copy, Debug)]
+pub struct Timing {
+    pub median: f64,
+    pub min: f64,
+    pub max: f64,
 }
 
-/// Builds `repeat` times (at least once); the median wall-clock seconds and the last output.
-pub fn time_build(map: &EnvMap, p: &BuildParams, repeat: usize) -> Result<(f64, BuildOutput)> {
+impl Timing {
+    fn of(mut v: Vec<f64>) -> Timing {
+        v.sort_by(f64::total_cmp);
+        Timing { median: v[v.len() / 2], min: v[0], max: v[v.len() - 1] }
+    }
+}
+
+/// Builds `repeat` times (at least once); the wall-clock seconds and the last output.
+pub fn time_builds(map: &EnvMap, p: &BuildParams, repeat: usize) -> Result<(Timing, BuildOutput)> {
     let mut times = Vec::new();
     let mut last = None;
     for _ in 0..repeat.max(1) {
@@ -143,7 +153,12 @@ pub fn time_build(map: &EnvMap, p: &BuildParams, repeat: usize) -> Result<(f64, 
         times.push(t.elapsed().as_secs_f64());
         last = Some(out);
     }
-    Ok((median(times), last.expect("at least one build")))
+    Ok((Timing::of(times), last.expect("at least one build")))
+}
+
+/// [`time_builds`]' median.
+pub fn time_build(map: &EnvMap, p: &BuildParams, repeat: usize) -> Result<(f64, BuildOutput)> {
+    time_builds(map, p, repeat).map(|(t, out)| (t.median, out))
 }
 
 /// Least-squares slope of log y against log x (NaN with fewer than two points).
