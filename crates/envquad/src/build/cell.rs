@@ -46,10 +46,13 @@ pub(crate) struct Scratch {
     poly_tmp: Polygon,
 }
 
+/// A convex polygon as its vertices, each with the site whose bisector is the edge from it to
+/// the next vertex.
+pub(crate) type PolygonEdges = Vec<(Vec3, u32)>;
+
 impl Scratch {
-    /// The polygon of the last [`cell_shape`] that returned one (`poly_radius_cos` set): each
-    /// vertex with the site whose bisector is the edge from it to the next vertex.
-    pub fn polygon_edges(&self, out: &mut Vec<(Vec3, u32)>) {
+    /// The polygon of the last [`cell_shape`] that returned one (`poly_radius_cos` set).
+    pub fn polygon_edges(&self, out: &mut PolygonEdges) {
         out.clear();
         out.extend(self.poly.vertices.iter().zip(&self.poly.edge_of).filter_map(|(&v, e)| e.map(|t| (v, t))));
         if out.len() != self.poly.vertices.len() {

@@ -133,26 +133,14 @@ impl PolygonRows {
         if ct < self.y_lo || ct > self.y_hi {
             return None;
         }
-        let mut span = (wl, wh);
         let wc = 0.5 * (wl + wh);
         // A plane whose arc falls in two pieces of the span constrains nothing yet; it is
         // applied again once the others have narrowed the span, and if it still does, so is
         // every edge's plane.
-        let mut again = false;
-        for p in self.edges.iter().filter(|p| (p.y_lo..=p.y_hi).contains(&ct)) {
-            match p.clip(st, ct, wc, span)? {
-                Some(s) => span = s,
-                None => again = true,
-            }
-        }
+        let (mut span, again) = self.clip_crossing(st, ct, wc, (wl, wh))?;
         if again {
-            let mut still = false;
-            for p in self.edges.iter().filter(|p| (p.y_lo..=p.y_hi).contains(&ct)) {
-                match p.clip(st, ct, wc, span)? {
-                    Some(s) => span = s,
-                    None => still = true,
-                }
-            }
+            let still;
+            (span, still) = self.clip_crossing(st, ct, wc, span)?;
             if still {
                 for p in &self.edges {
                     if let Some(s) = p.clip(st, ct, wc, span)? {
@@ -162,6 +150,19 @@ impl PolygonRows {
             }
         }
         Some(span)
+    }
+
+    /// `span` clipped by the planes of the edges whose range of `cos θ` holds the row, and
+    /// whether one of them fell in two pieces; `None` when nothing is left.
+    fn clip_crossing(&self, st: f64, ct: f64, wc: f64, mut span: Span) -> Option<(Span, bool)> {
+        let mut ambiguous = false;
+        for p in self.edges.iter().filter(|p| (p.y_lo..=p.y_hi).contains(&ct)) {
+            match p.clip(st, ct, wc, span)? {
+                Some(s) => span = s,
+                None => ambiguous = true,
+            }
+        }
+        Some((span, ambiguous))
     }
 }
 

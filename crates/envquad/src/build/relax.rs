@@ -4,7 +4,7 @@
 //! neighbourhood of a change (after an insertion); or, on an [`Ownership`], one direction at
 //! a time with the cells' sums kept exact under each move (Gauss–Seidel).
 
-use super::cell::{cell_shape, integrate_cell, Cell, Scratch, Shape};
+use super::cell::{cell_shape, integrate_cell, Cell, PolygonEdges, Scratch, Shape};
 use super::pyramid::PixelField;
 use super::ownership::{Move, Ownership};
 use super::site_grid::SiteGrid;
@@ -33,7 +33,7 @@ pub(crate) struct Relaxer<'f, 'm> {
     pub coarse: bool,
     planes_buf: Vec<u32>,
     /// The polygons of a move's old and new cell (see [`Move::Moved`]).
-    poly_bufs: (Vec<(Vec3, u32)>, Vec<(Vec3, u32)>),
+    poly_bufs: (PolygonEdges, PolygonEdges),
 }
 
 /// The mass centroid of a cell (§3: "the average of these closest points"), or `None` for a
@@ -151,7 +151,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
     /// The polygon of site `i`'s cell for the current sites: a cap holding it and its
     /// bounding bisectors (see [`cell_shape`]), and its edges in `poly` when asked for (empty
     /// without a polygon); updates the site's candidate radius.
-    fn shape(&mut self, i: usize, planes: &mut Vec<u32>, poly: Option<&mut Vec<(Vec3, u32)>>) -> Shape {
+    fn shape(&mut self, i: usize, planes: &mut Vec<u32>, poly: Option<&mut PolygonEdges>) -> Shape {
         let shape = BUFFERS.with(|b| {
             let bufs = &mut *b.borrow_mut();
             let shape = self.with_candidates(i, bufs, |cand, half_rho, scratch| cell_shape(&self.sites, i as u32, cand, half_rho, scratch));
@@ -326,7 +326,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
     /// holding the cell, as every site's bisector bounds it) when that polygon lies within
     /// about `reach` of the site, else of its polygon among all sites; that polygon's edges go
     /// to `poly` (empty without one).
-    fn bound_among(&mut self, i: usize, planes: &[u32], reach: f64, poly: &mut Vec<(Vec3, u32)>) -> Option<super::cell::Cap> {
+    fn bound_among(&mut self, i: usize, planes: &[u32], reach: f64, poly: &mut PolygonEdges) -> Option<super::cell::Cap> {
         let half = (2.0 * reach).min(std::f64::consts::FRAC_PI_2 - 1e-3);
         let quick = BUFFERS.with(|b| {
             let scratch = &mut b.borrow_mut().scratch;
