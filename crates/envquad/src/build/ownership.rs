@@ -535,6 +535,14 @@ impl Traversal<'_, '_, '_> {
     /// dot product, ties to the lower index) among the sites that can take it.
     #[inline]
     fn judge(&self, d: Vec3, o: u32) -> u32 {
+        self.judge_among(d, o, self.old_planes.iter().copied().zip(self.old_dirs.iter().copied()))
+    }
+
+    /// [`Traversal::judge`] with k's old neighbours narrowed to `near`: those that could beat
+    /// `b` somewhere in the pixels judged (a neighbour whose bisector has them all on b's
+    /// side never can, so leaving it out changes no decision).
+    #[inline]
+    fn judge_among(&self, d: Vec3, o: u32, near: impl Iterator<Item = (u32, Vec3)>) -> u32 {
         let (k, dk) = (self.k, d.dot(self.b));
         if o != k {
             // Only k can take a pixel from its owner o.
@@ -545,7 +553,7 @@ impl Traversal<'_, '_, '_> {
         }
         // k's pixel goes to the nearest of b and k's old neighbours.
         let (mut best, mut bv) = (k, dk);
-        for (&j, &dir) in self.old_planes.iter().zip(&self.old_dirs) {
+        for (j, dir) in near {
             let dj = d.dot(dir);
             if dj > bv || (dj == bv && j < best) {
                 best = j;
@@ -592,6 +600,24 @@ impl Traversal<'_, '_, '_> {
         let tables = field.latlong_tables();
         let mut common = NONE;
         let mut tr = Transfers::default();
+        // The old neighbours that can take one of k's pixels here: not those whose bisector
+        // with b has the whole leaf on b's side (`new_cut` holds their unit normals, in the
+        // order of `old_planes`).
+        let mut near = [(0u32, Vec3::ZERO); 16];
+        let mut near_len = 0;
+        let mut narrowed = (label == MIXED || label == self.k) && self.new_cut.len() == self.old_planes.len();
+        if narrowed {
+            for ((&j, &dir), &n) in self.old_planes.iter().zip(&self.old_dirs).zip(&self.new_cut) {
+                if !wholly_inside(&node, n) {
+                    if near_len == near.len() {
+                        narrowed = false;
+                        break;
+                    }
+                    near[near_len] = (j, dir);
+                    near_len += 1;
+                }
+            }
+        }
         for y in node.y0 as usize..node.y1 as usize {
             let row = &map.image.data[y * w..(y + 1) * w];
             let (st, ct, row_sr) = match tables {
@@ -611,7 +637,7 @@ impl Traversal<'_, '_, '_> {
                     },
                 };
                 let o = if label == MIXED { self.own.pixel_owner[idx] } else { label };
-                let new = self.judge(d, o);
+                let new = if narrowed { self.judge_among(d, o, near[..near_len].iter().copied()) } else { self.judge(d, o) };
                 if new != o {
                     self.record(&mut tr, o, new, d, sr, row[x]);
                 }
