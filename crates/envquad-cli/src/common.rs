@@ -182,4 +182,12 @@ mod tests {
         assert_eq!(super::csv_field("a,b.hdr"), "\"a,b.hdr\"");
         assert_eq!(super::csv_field("say \"hi\""), "\"say \"\"hi\"\"\"");
     }
+
+    #[test]
+    fn timings_report_the_median_and_the_extremes() {
+        let t = super::Timing::of(vec![0.30, 0.10, 0.50, 0.20, 0.12]);
+        assert_eq!((t.median, t.min, t.max), (0.20, 0.10, 0.50));
+        let one = super::Timing::of(vec![0.25]);
+        assert_eq!((one.median, one.min, one.max), (0.25, 0.25, 0.25));
+    }
 }
