@@ -51,9 +51,13 @@ pub(crate) struct Scratch {
 pub(crate) type PolygonEdges = Vec<(Vec3, u32)>;
 
 impl Scratch {
-    /// The polygon of the last [`cell_shape`] that returned one (`poly_radius_cos` set).
-    pub fn polygon_edges(&self, out: &mut PolygonEdges) {
+    /// The polygon of the last [`cell_shape`], whose result was `shape`: empty unless that
+    /// found one (`poly_radius_cos` set).
+    pub fn polygon_edges(&self, shape: Option<&Shape>, out: &mut PolygonEdges) {
         out.clear();
+        if shape.is_none_or(|s| s.poly_radius_cos.is_none()) {
+            return;
+        }
         out.extend(self.poly.vertices.iter().zip(&self.poly.edge_of).filter_map(|(&v, e)| e.map(|t| (v, t))));
         if out.len() != self.poly.vertices.len() {
             out.clear();

@@ -65,7 +65,7 @@ pub(crate) struct Ownership {
     pub version: Vec<u64>,
     moves: u64,
     /// The old and new polygon of a flat move's site (buffers of [`Traversal::scan_band`]).
-    band: Box<(PolygonRows, PolygonRows)>,
+    band: (PolygonRows, PolygonRows),
     /// [`BAND_MIN_ROWS`] (tests lower it to exercise both kinds of flat scan on small maps).
     band_min_rows: f64,
 }
@@ -700,8 +700,9 @@ impl Traversal<'_, '_, '_> {
         let w = map.width();
         let tables = field.latlong_tables().expect("a flat ownership is lat-long");
         let rot = map.world_from_env;
+        // Taken for the scan (leaving empty Vecs, no allocation) and put back with its capacity.
         let mut band = std::mem::take(&mut self.own.band);
-        let (old, new) = &mut *band;
+        let (old, new) = &mut band;
         old.set(from, old_poly, self.sites, &rot);
         new.set(self.b, new_poly, self.sites, &rot);
         let c = rot.apply_inverse(cap.0);

@@ -48,7 +48,6 @@ struct PlaneRow {
     r: f64,
     /// Centre `β + π/2` of the plane's arc on every row.
     mu: f64,
-    n_y: f64,
     /// The plane's unit normal.
     n: Vec3,
     /// The range of `cos θ` of the edge's arc (widened by [`Y_SLACK`]): only rows within it
@@ -85,7 +84,7 @@ impl PolygonRows {
 
     /// The polygon of the edges `(n, v0, v1)`: the arc from `v0` to `v1` (shorter than π) on the
     /// plane of unit normal `n`, the polygon on its positive side; map frame.
-    pub fn set_edges(&mut self, edges: impl Iterator<Item = (Vec3, Vec3, Vec3)>) {
+    fn set_edges(&mut self, edges: impl Iterator<Item = (Vec3, Vec3, Vec3)>) {
         self.edges.clear();
         let (mut y_lo, mut y_hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for (n, v0, v1) in edges {
@@ -111,13 +110,13 @@ impl PolygonRows {
             let (lo, hi) = (lo - Y_SLACK, hi + Y_SLACK);
             y_lo = y_lo.min(lo);
             y_hi = y_hi.max(hi);
-            self.edges.push(PlaneRow { r: (n.x * n.x + n.z * n.z).sqrt(), mu: n.z.atan2(n.x) + 0.5 * PI, n_y: n.y, n, y_lo: lo, y_hi: hi });
+            self.edges.push(PlaneRow { r: (n.x * n.x + n.z * n.z).sqrt(), mu: n.z.atan2(n.x) + 0.5 * PI, n, y_lo: lo, y_hi: hi });
         }
         // A polygon around a pole reaches it, beyond every edge.
-        if self.edges.iter().all(|e| e.n_y >= -MARGIN) {
+        if self.edges.iter().all(|e| e.n.y >= -MARGIN) {
             y_hi = 1.0;
         }
-        if self.edges.iter().all(|e| e.n_y <= MARGIN) {
+        if self.edges.iter().all(|e| e.n.y <= MARGIN) {
             y_lo = -1.0;
         }
         (self.y_lo, self.y_hi) = (y_lo, y_hi);
@@ -164,11 +163,10 @@ impl PolygonRows {
         }
         Some((span, ambiguous))
     }
-}
 
-impl PolygonRows {
     /// Whether the centres of the columns `x1..=x2` (unwrapped, fewer than a row) of the row
-    /// `y` all lie inside the polygon by at least `MARGIN` on every edge's plane. Exact for
+    /// `y` all lie inside the polygon by at least `MARGIN` on every edge's plane (the ends are
+    /// held to twice that, for the rounding of their dot products). Exact for
     /// any polygon: on the row a plane's value is the sinusoid `R sin θ · sin(φ − β) + n_y cos θ`,
     /// whose minimum over an interval is at one of its ends unless the interval holds the
     /// sinusoid's trough (`φ = β − π/2`).
@@ -185,7 +183,7 @@ impl PolygonRows {
             }
             let trough = (p.mu - PI - phi1).rem_euclid(TAU);
             // With the slack, a trough at either end counts as inside.
-            trough > len + SLACK_RAD && trough < TAU - SLACK_RAD || p.n_y * ct - p.r * st >= 2.0 * MARGIN
+            trough > len + SLACK_RAD && trough < TAU - SLACK_RAD || p.n.y * ct - p.r * st >= 2.0 * MARGIN
         })
     }
 }
@@ -197,7 +195,7 @@ impl PlaneRow {
     #[inline]
     fn clip(&self, st: f64, ct: f64, wc: f64, span: Span) -> Option<Option<Span>> {
         let a = self.r * st;
-        let c = self.n_y * ct;
+        let c = self.n.y * ct;
         // The plane's value on the row lies in [c − a, c + a].
         if c - a >= -MARGIN || a < 1e-7 {
             // No constraint (or nearly constant on the row: none taken).

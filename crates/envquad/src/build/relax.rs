@@ -158,10 +158,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
             planes.clear();
             planes.extend_from_slice(&bufs.scratch.planes);
             if let Some(poly) = poly {
-                poly.clear();
-                if shape.poly_radius_cos.is_some() {
-                    bufs.scratch.polygon_edges(poly);
-                }
+                bufs.scratch.polygon_edges(Some(&shape), poly);
             }
             shape
         });
@@ -331,10 +328,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         let quick = BUFFERS.with(|b| {
             let scratch = &mut b.borrow_mut().scratch;
             let shape = cell_shape(&self.sites, i as u32, planes, Some(half), scratch);
-            poly.clear();
-            if shape.is_some_and(|s| s.poly_radius_cos.is_some()) {
-                scratch.polygon_edges(poly);
-            }
+            scratch.polygon_edges(shape.as_ref(), poly);
             shape
         });
         match quick {
