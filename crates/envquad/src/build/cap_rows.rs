@@ -114,16 +114,25 @@ pub(crate) fn for_each_run(tables: &LatLongTables, c: Vec3, cos_r: f64, mut f: i
             Columns::None => {}
             Columns::All => f(y, 0, w),
             Columns::Range(first, last) => {
-                let len = (last - first + 1) as usize;
-                let start = first.rem_euclid(w as i64) as usize;
-                if start + len <= w {
-                    f(y, start, start + len);
-                } else {
-                    f(y, 0, start + len - w);
-                    f(y, start, w);
+                for (x0, x1) in wrapped_runs(first, last, w) {
+                    if x0 < x1 {
+                        f(y, x0, x1);
+                    }
                 }
             }
         }
+    }
+}
+
+/// The unwrapped columns `first..=last` (at most a row) of a row `w` wide as at most two runs
+/// `[x0, x1)`, ascending; an unused run is empty.
+pub(crate) fn wrapped_runs(first: i64, last: i64, w: usize) -> [(usize, usize); 2] {
+    let len = (last - first + 1).max(0) as usize;
+    let start = first.rem_euclid(w as i64) as usize;
+    if start + len <= w {
+        [(start, start + len), (0, 0)]
+    } else {
+        [(0, start + len - w), (start, w)]
     }
 }
 

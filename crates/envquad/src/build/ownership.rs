@@ -25,7 +25,7 @@
 //! scratch at the end). Pixel counts are integers and stay exact: a cell whose lit-pixel
 //! count is zero has no mass, whatever rounding left in its float sums.
 
-use super::cap_rows::{clip_run, enclosing_cap, for_each_run, Columns, PolarCap};
+use super::cap_rows::{clip_run, enclosing_cap, for_each_run, wrapped_runs, Columns, PolarCap};
 use super::polygon_rows::PolygonRows;
 use super::cell::{may_meet, Cap};
 use super::pyramid::{pixel_energy_mass, Moments, Node, PixelField};
@@ -715,13 +715,7 @@ impl Traversal<'_, '_, '_> {
         // Unwrapped columns [a, b] (fewer than a row) of row y, judged or (`own`) only k's
         // pixels skipped.
         let run = |t: &mut Self, tr: &mut Transfers, y: usize, a: i64, b: i64, own: bool| {
-            if a > b {
-                return;
-            }
-            let start = a.rem_euclid(wi) as usize;
-            let len = (b - a + 1) as usize;
-            let runs = if start + len <= w { [(start, start + len), (0, 0)] } else { [(start, w), (0, start + len - w)] };
-            for (x0, x1) in runs {
+            for (x0, x1) in wrapped_runs(a, b, w) {
                 if own {
                     t.skip_own(tr, y, x0, x1);
                 } else {
