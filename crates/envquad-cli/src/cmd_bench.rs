@@ -64,7 +64,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
     println!("threads: {} (rayon default)", rayon::current_num_threads());
     println!();
     // The spread of the repeats shows how steady the machine was: on a shared host the same
-    // build can take 1.5× as long from one run to the next.
+    // build took up to twice as long from one run to the next (2026-12-15).
     println!("| map | case | seconds: median of {} (min–max) | max weight ratio | max decentration ° | θ_T ° | cell evaluations | ownership moves |", a.repeat);
     println!("|---|---|---|---|---|---|---|---|");
     let coarse = Steering::Coarse;

@@ -40,6 +40,11 @@ impl PolarCap {
         PolarCap { cos_r, r: cos_r.clamp(-1.0, 1.0).acos(), theta_c, phi_c, sin_c: (c.x * c.x + c.z * c.z).sqrt(), cos_c: c.y }
     }
 
+    /// The longitude of the cap's centre (radians, in [0, 2π)).
+    pub fn phi_c(&self) -> f64 {
+        self.phi_c
+    }
+
     /// The rows that may hold a pixel centre inside the cap.
     pub fn rows(&self, tables: &LatLongTables) -> std::ops::Range<usize> {
         let h = tables.sin_theta.len();

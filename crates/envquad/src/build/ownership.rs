@@ -707,7 +707,7 @@ impl Traversal<'_, '_, '_> {
         new.set(self.b, new_poly, self.sites, &rot);
         let c = rot.apply_inverse(cap.0);
         let pc = PolarCap::new(c, cap.1);
-        let (_, phi_c) = crate::sphere::theta_phi_from_direction(c);
+        let phi_c = pc.phi_c();
         let rad_per_col = std::f64::consts::TAU / w as f64;
         let col_of = |phi: f64| phi / rad_per_col - 0.5;
         let wi = w as i64;
