@@ -58,12 +58,14 @@ pub(crate) fn clip_cell(s: Vec3, candidates: &[u32], cand_dirs: &[Vec3], half_rh
 /// bisector normal has `v·n ≥ 5e-9` there, above the 1e-9 that [`super::cell::cell_shape`]
 /// counts as touching — for cells of any size.
 pub(crate) fn reach_cos(s: Vec3, poly: &Polygon) -> f64 {
-    let r_cos = poly.vertices.iter().map(|v| v.dot(s)).fold(1.0f64, f64::min).clamp(-1.0, 1.0);
-    let reach = r_cos.acos() + (r_cos - 1e-8).max(-1.0).acos();
-    if reach >= std::f64::consts::PI {
+    let a = poly.vertices.iter().map(|v| v.dot(s)).fold(1.0f64, f64::min).clamp(-1.0, 1.0);
+    let b = (a - 1e-8).max(-1.0);
+    // cos(acos a + acos b) by the addition theorem, without trigonometry (it cost 3% of the
+    // instructions at N = 3000); the sum reaches π exactly when b ≤ −a.
+    if a + b <= 0.0 {
         -1.0
     } else {
-        reach.cos()
+        a * b - ((1.0 - a * a) * (1.0 - b * b)).sqrt()
     }
 }
 
@@ -154,5 +156,20 @@ mod tests {
             }
         }
         assert!(checked > 100, "only {checked} skipped candidates checked");
+    }
+
+    /// `reach_cos` is `cos(R + acos(cos R − 1e-8))` for polygons from a hemisphere down to
+    /// 1e-6 rad, and −1 (rule nothing out) once that sum reaches π.
+    #[test]
+    fn reach_cos_is_the_cosine_of_the_reach() {
+        let s = Vec3::new(0.0, 0.0, 1.0);
+        for r in [1e-6, 1e-4, 0.01, 0.3, 1.0, 1.5, 1.5707, 1.5708, 2.0, 3.0] {
+            let poly = Polygon { vertices: vec![Vec3::new(f64::sin(r), 0.0, f64::cos(r))], edge_of: vec![None] };
+            let a = poly.vertices[0].dot(s);
+            let reach = a.acos() + (a - 1e-8).max(-1.0).acos();
+            let want = if reach >= std::f64::consts::PI { -1.0 } else { reach.cos() };
+            let got = reach_cos(s, &poly);
+            assert!((got - want).abs() < 1e-12, "R = {r}: {got} against {want}");
+        }
     }
 }
