@@ -16,6 +16,7 @@ use super::{BuildOutput, BuildParams, HistoryRow, Progress};
 use crate::error::Result;
 use crate::random::Pcg32;
 use crate::sphere::{sample_cone_uniform, Vec3};
+use rayon::prelude::*;
 use serde_json::json;
 
 pub(crate) fn build_interleaved(field: &PixelField, p: &BuildParams, progress: Option<&(dyn Fn(Progress) + Sync)>) -> Result<BuildOutput> {
@@ -37,10 +38,19 @@ pub(crate) fn build_interleaved(field: &PixelField, p: &BuildParams, progress: O
     // Each round: separate steps, then a composite step. Records the values measured before moving.
     for k in 0..=p.interleave_rounds {
         let last = k == p.interleave_rounds;
+        // All M rules' cells in one parallel batch (each rule's cells in parallel too): one
+        // wait for the slowest cell per round instead of one per rule. Every cell is computed
+        // on its own, so the result does not depend on the scheduling.
+        let relaxed: Vec<Relaxer> = rules
+            .par_iter_mut()
+            .map(|rule| {
+                let mut r = Relaxer::new(field, std::mem::take(rule), n);
+                r.compute_all();
+                r
+            })
+            .collect();
         let (mut sep_w, mut sep_dec) = (0.0f64, 0.0f64);
-        for rule in rules.iter_mut() {
-            let mut r = Relaxer::new(field, std::mem::take(rule), n);
-            r.compute_all();
+        for (rule, mut r) in rules.iter_mut().zip(relaxed) {
             sep_w = sep_w.max(max_w(&r));
             sep_dec = sep_dec.max(r.max_decentration());
             if last {
