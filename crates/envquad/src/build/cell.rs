@@ -153,7 +153,11 @@ pub(crate) fn may_meet(node: &Node, cap: &Cap) -> bool {
 /// `acos(coarse_cos)` and whose mass is at most `coarse_mass` is not opened: it goes wholly
 /// to `s` or not by the comparison at its cap centre. The result is then an approximation
 /// (used only to steer intermediate Lloyd steps); `coarse_cos > 1` makes it exact.
-pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_candidates: &[u32], half_rho: Option<f64>, coarse: (f64, f64), scratch: &mut Scratch) -> Option<Cell> {
+///
+/// Without `FULL` the cell's moments are lean ([`Moments::add_pixel_part`]): `second`,
+/// `bright_mass` and `bright_dir` stay zero — enough for a Lloyd step, the weights and the
+/// choice of the cell to split, not for placing the split.
+pub(crate) fn integrate_cell<const FULL: bool>(field: &PixelField, sites: &[Vec3], s: u32, all_candidates: &[u32], half_rho: Option<f64>, coarse: (f64, f64), scratch: &mut Scratch) -> Option<Cell> {
     let (coarse_cos, coarse_mass) = coarse;
     let sd = sites[s as usize];
     let nodes = &field.nodes;
@@ -212,7 +216,7 @@ pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_can
         let new_len = scratch.lists.len() as u32 - new_start;
         if new_len == 0 {
             // Wholly inside the cell.
-            out.add(&field.moments[ni as usize]);
+            out.add_part::<FULL>(&field.moments[ni as usize]);
             if poly_radius_cos.is_none() {
                 // Without a polygon, bound the cell's radius by the node's far edge.
                 let far = crate::sphere::angle_between(c, sd) + sin_r.atan2(cos_r);
@@ -233,7 +237,7 @@ pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_can
                 share *= (0.5 + 0.5 * cos_a / sin_r.max(1e-300)).clamp(0.0, 1.0);
             }
             if share > 0.0 {
-                out.add_scaled(&field.moments[ni as usize], share);
+                out.add_scaled::<FULL>(&field.moments[ni as usize], share);
                 radius_cos = radius_cos.min(c.dot(sd) * cos_r - sin_r * (1.0 - c.dot(sd).powi(2)).max(0.0).sqrt());
             }
             continue;
@@ -265,7 +269,7 @@ pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_can
                             let ds = d.dot(sd);
                             if mine(d, ds) {
                                 radius_cos = radius_cos.min(ds);
-                                out.add_pixel(d, sr, row[x], norm);
+                                out.add_pixel_part::<FULL>(d, sr, row[x], norm);
                             }
                         }
                     }
@@ -274,7 +278,7 @@ pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_can
                     let ds = d.dot(sd);
                     if mine(d, ds) {
                         radius_cos = radius_cos.min(ds);
-                        out.add_pixel(d, w, rgb, norm);
+                        out.add_pixel_part::<FULL>(d, w, rgb, norm);
                     }
                 }),
             }
@@ -288,4 +292,49 @@ pub(crate) fn integrate_cell(field: &PixelField, sites: &[Vec3], s: u32, all_can
     // With a polygon, its vertices bound the cell's radius exactly.
     let radius_cos = poly_radius_cos.unwrap_or(radius_cos);
     Some(Cell { m: out, radius_cos, binding })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::lloyd::uniform_sphere;
+    use super::super::norm::Norm;
+    use super::*;
+    use crate::envmap::{EnvMap, Projection};
+    use crate::image::RgbImage;
+    use crate::random::Pcg32;
+    use crate::sphere::{UpAxis, WorldFromEnv};
+
+    /// A lean cell (`integrate_cell::<false>`) has the same bits as the full one in every sum
+    /// it keeps, zeros in the radiance-weighted ones, and the same radius and bisectors — for
+    /// exact and coarse cells, on lat-long maps with and without a rotation and on an angular
+    /// map (pixels off the sphere), with a black region and a one-pixel sun.
+    #[test]
+    fn lean_cells_are_full_cells_less_the_split_moments() {
+        let cases = [(Projection::LatLong, 96, 48, WorldFromEnv::default()), (Projection::LatLong, 64, 32, WorldFromEnv::new(UpAxis::Z, 37.0)), (Projection::Angular, 48, 48, WorldFromEnv::default())];
+        for (projection, w, h, rot) in cases {
+            let data = (0..w * h).map(|i| if i % 5 == 1 { [0.0; 3] } else if i == 700 { [900.0, 800.0, 700.0] } else { [((i * 7919) % 13) as f32, 0.25, ((i * 31) % 4) as f32] }).collect();
+            let mut map = EnvMap::new(RgbImage::from_data(w, h, data), projection);
+            map.world_from_env = rot;
+            let field = PixelField::new(&map, Norm::Luminance);
+            let mut rng = Pcg32::new(3, 9);
+            let sites: Vec<Vec3> = (0..24).map(|_| uniform_sphere(&mut rng)).collect();
+            let mut scratch = Scratch::default();
+            let mut compared = 0;
+            for coarse in [(2.0, 0.0), (0.9995, 0.05 * field.total.mass)] {
+                for s in 0..sites.len() as u32 {
+                    let others: Vec<u32> = (0..sites.len() as u32).filter(|&t| t != s).collect();
+                    let full = integrate_cell::<true>(&field, &sites, s, &others, None, coarse, &mut scratch).expect("all sites are candidates");
+                    let lean = integrate_cell::<false>(&field, &sites, s, &others, None, coarse, &mut scratch).expect("all sites are candidates");
+                    let (f, l) = (full.m, lean.m);
+                    assert_eq!((l.energy_rgb, l.mass, l.mass_dir, l.solid_angle_sr), (f.energy_rgb, f.mass, f.mass_dir, f.solid_angle_sr), "{projection:?} site {s}");
+                    assert_eq!((l.max_pixel_mass, l.lit_pixels, lean.radius_cos, &lean.binding), (f.max_pixel_mass, f.lit_pixels, full.radius_cos, &full.binding));
+                    assert_eq!((l.second, l.bright_mass, l.bright_dir), ([0.0; 6], 0.0, Vec3::ZERO));
+                    if f.bright_mass > 0.0 {
+                        compared += 1;
+                    }
+                }
+            }
+            assert!(compared >= 24, "{projection:?}: only {compared} lit cells");
+        }
+    }
 }

@@ -73,6 +73,8 @@ pub const DOMINATED_FRACTION: f64 = 0.95;
 
 /// Where to put the two directions that replace `cell`'s one: `(moved old, new)`.
 pub(crate) fn split_directions(cell: &Cell, site: Vec3) -> (Vec3, Vec3) {
+    // A lit full cell has radiance-weighted mass; a lean one (`Relaxer::lean`) has none.
+    debug_assert!(cell.m.mass == 0.0 || cell.m.bright_mass > 0.0, "a split placed from a lean cell (see Relaxer::make_full)");
     // Centre and spread weighted by mass × radiance (w‖L‖²): they follow the brightest part
     // of the cell, so a sun inside a large sky cell is split itself rather than the sky
     // around it; for a uniform cell they are the ordinary mass centroid and covariance.
@@ -134,18 +136,21 @@ fn pick_owned(r: &mut Relaxer, own: &mut Ownership, norm: super::Norm, unsplitta
             own.moments[i] = Sums::of(&r.cells[i].m);
         }
     };
+    // Each weight once (not twice per comparison), kept equal to `norm.of` of the current sums.
+    let mut weight: Vec<f64> = own.moments.iter().map(|m| norm.of(m.energy_rgb)).collect();
     // Heavier first; among equal weights the lower index, as in `pick`.
-    let heavier = |own: &Ownership, a: usize, b: usize| norm.of(own.moments[a].energy_rgb).total_cmp(&norm.of(own.moments[b].energy_rgb)).then(b.cmp(&a));
+    let heavier = |weight: &[f64], a: usize, b: usize| weight[a].total_cmp(&weight[b]).then(b.cmp(&a));
     loop {
-        let best = (0..r.len()).filter(|&i| unsplittable_at[i] != Some(own.version[i])).max_by(|&a, &b| heavier(own, a, b));
+        let best = (0..r.len()).filter(|&i| unsplittable_at[i] != Some(own.version[i])).max_by(|&a, &b| heavier(&weight, a, b));
         let Some(i) = best else { break };
         exact(r, own, i);
+        weight[i] = norm.of(own.moments[i].energy_rgb);
         if splittable(&r.cells[i]) {
             return Some(i);
         }
         unsplittable_at[i] = Some(own.version[i]);
     }
-    let i = (0..r.len()).filter(|&i| own.moments[i].lit_pixels >= 2).max_by(|&a, &b| heavier(own, a, b))?;
+    let i = (0..r.len()).filter(|&i| own.moments[i].lit_pixels >= 2).max_by(|&a, &b| heavier(&weight, a, b))?;
     exact(r, own, i);
     Some(i)
 }
@@ -215,6 +220,7 @@ impl Growth<'_> {
                 None => pick(r, self.norm),
             };
             let Some(i) = picked else { break };
+            r.make_full(i);
             if !splittable(&r.cells[i]) {
                 self.dominated_splits += 1;
             }
@@ -255,6 +261,11 @@ impl Growth<'_> {
         }
         let mut r = Relaxer::new(field, sites, self.p.n);
         r.coarse = coarse;
+        // Exact whole-cell steps need a cell's radiance-weighted moments only to split it.
+        // Coarse cells stay full: their node threshold follows n, so a cell last computed at
+        // a smaller n is not what a fresh computation gives (rooitou_park, N = 300: 16 of 299
+        // picked cells, mass up to 1% apart), and recomputing it would move the split.
+        r.lean = !owned && !coarse;
         let mut own = owned.then(|| Ownership::new(field));
         let iters = match &mut own {
             Some(o) => {
@@ -343,6 +354,7 @@ pub(crate) fn relax_incremental<'f, 'm>(
     let mut unsplittable_at = vec![None; r.len()];
     g.grow(&mut r, &mut own, &mut unsplittable_at, p.n);
     r.coarse = false;
+    r.lean = false;
     let (polish_iters, converged) = r.polish(theta, p.max_iterations);
     let final_max_weight = g.max_weight(&r, &None);
     if let Some(last) = g.history.last_mut() {

@@ -40,16 +40,24 @@ pub struct Moments {
 impl Moments {
     #[inline]
     pub(crate) fn add(&mut self, o: &Moments) {
+        self.add_part::<true>(o)
+    }
+
+    /// [`Moments::add`] of every sum (`FULL`) or of a lean set's ([`Moments::add_pixel_part`]).
+    #[inline(always)]
+    pub(crate) fn add_part<const FULL: bool>(&mut self, o: &Moments) {
         for c in 0..3 {
             self.energy_rgb[c] += o.energy_rgb[c];
         }
         self.mass += o.mass;
         self.mass_dir += o.mass_dir;
-        for k in 0..6 {
-            self.second[k] += o.second[k];
+        if FULL {
+            for k in 0..6 {
+                self.second[k] += o.second[k];
+            }
+            self.bright_mass += o.bright_mass;
+            self.bright_dir += o.bright_dir;
         }
-        self.bright_mass += o.bright_mass;
-        self.bright_dir += o.bright_dir;
         self.solid_angle_sr += o.solid_angle_sr;
         self.max_pixel_mass = self.max_pixel_mass.max(o.max_pixel_mass);
         self.lit_pixels += o.lit_pixels;
@@ -59,17 +67,19 @@ impl Moments {
     /// Pixel counts round to the nearest whole pixel; the heaviest pixel counts when more
     /// than half of the node is added.
     #[inline]
-    pub(crate) fn add_scaled(&mut self, o: &Moments, f: f64) {
+    pub(crate) fn add_scaled<const FULL: bool>(&mut self, o: &Moments, f: f64) {
         for c in 0..3 {
             self.energy_rgb[c] += f * o.energy_rgb[c];
         }
         self.mass += f * o.mass;
         self.mass_dir += o.mass_dir * f;
-        for k in 0..6 {
-            self.second[k] += f * o.second[k];
+        if FULL {
+            for k in 0..6 {
+                self.second[k] += f * o.second[k];
+            }
+            self.bright_mass += f * o.bright_mass;
+            self.bright_dir += o.bright_dir * f;
         }
-        self.bright_mass += f * o.bright_mass;
-        self.bright_dir += o.bright_dir * f;
         self.solid_angle_sr += f * o.solid_angle_sr;
         if f > 0.5 {
             self.max_pixel_mass = self.max_pixel_mass.max(o.max_pixel_mass);
@@ -79,6 +89,15 @@ impl Moments {
 
     #[inline]
     pub(crate) fn add_pixel(&mut self, d: Vec3, w: f64, rgb: [f32; 3], norm: Norm) {
+        self.add_pixel_part::<true>(d, w, rgb, norm)
+    }
+
+    /// Adds one pixel to every sum (`FULL`), or *leanly*: to all but the radiance-weighted
+    /// ones (`second`, `bright_mass`, `bright_dir`, which stay as they are) — the sums a Lloyd
+    /// step and the choice of the cell to split read; only the split itself needs the others.
+    /// The sums it does add are the same bits either way.
+    #[inline(always)]
+    pub(crate) fn add_pixel_part<const FULL: bool>(&mut self, d: Vec3, w: f64, rgb: [f32; 3], norm: Norm) {
         let (e, m) = pixel_energy_mass(w, rgb, norm);
         for c in 0..3 {
             self.energy_rgb[c] += e[c];
@@ -87,17 +106,19 @@ impl Moments {
         if m > 0.0 {
             self.mass += m;
             self.mass_dir += d * m;
-            let l = norm.of_f32(rgb);
-            let b = m * l;
-            self.bright_mass += b;
-            self.bright_dir += d * b;
-            let (mx, my, mz) = (b * d.x, b * d.y, b * d.z);
-            self.second[0] += mx * d.x;
-            self.second[1] += mx * d.y;
-            self.second[2] += mx * d.z;
-            self.second[3] += my * d.y;
-            self.second[4] += my * d.z;
-            self.second[5] += mz * d.z;
+            if FULL {
+                let l = norm.of_f32(rgb);
+                let b = m * l;
+                self.bright_mass += b;
+                self.bright_dir += d * b;
+                let (mx, my, mz) = (b * d.x, b * d.y, b * d.z);
+                self.second[0] += mx * d.x;
+                self.second[1] += mx * d.y;
+                self.second[2] += mx * d.z;
+                self.second[3] += my * d.y;
+                self.second[4] += my * d.z;
+                self.second[5] += mz * d.z;
+            }
             self.max_pixel_mass = self.max_pixel_mass.max(m);
             self.lit_pixels += 1;
         }

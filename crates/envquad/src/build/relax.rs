@@ -31,6 +31,10 @@ pub(crate) struct Relaxer<'f, 'm> {
     /// radius are not opened): cheap, approximate cells to steer intermediate steps. Final
     /// weights and the convergence test always use exact cells.
     pub coarse: bool,
+    /// When set, cells are integrated leanly ([`integrate_cell`] without `FULL`: no
+    /// radiance-weighted moments), for steps that only move sites and pick the cell to split;
+    /// [`Relaxer::make_full`] completes the one to split. Output cells are always full.
+    pub lean: bool,
     planes_buf: Vec<u32>,
     /// The polygons of a move's old and new cell (see [`Move::Moved`]).
     poly_bufs: (PolygonEdges, PolygonEdges),
@@ -51,7 +55,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         let n = sites.len();
         let grid = SiteGrid::new(&sites);
         let rho0 = initial_rho(n.max(1));
-        Relaxer { field, sites, cells: vec![Cell::default(); n], decentration: vec![0.0; n], rho_hint: vec![rho0; n], grid, expected, cell_evals: 0, over_relaxation: 1.0, coarse: false, planes_buf: Vec::new(), poly_bufs: Default::default() }
+        Relaxer { field, sites, cells: vec![Cell::default(); n], decentration: vec![0.0; n], rho_hint: vec![rho0; n], grid, expected, cell_evals: 0, over_relaxation: 1.0, coarse: false, lean: false, planes_buf: Vec::new(), poly_bufs: Default::default() }
     }
 
     pub fn len(&self) -> usize {
@@ -138,14 +142,26 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         } else {
             (2.0, 0.0)
         };
-        let cell = self.integrate_on(self.field, i, coarse, bufs);
+        let cell = if self.lean { self.integrate_on::<false>(self.field, i, coarse, bufs) } else { self.integrate_on::<true>(self.field, i, coarse, bufs) };
         let rho = next_rho(cell.radius_cos);
         (cell, rho)
     }
 
-    /// Site `i`'s cell on `field` ([`integrate_cell`] with `coarse`), its candidates found around it.
-    fn integrate_on(&self, field: &PixelField, i: usize, coarse: (f64, f64), bufs: &mut Buffers) -> Cell {
-        self.with_candidates(i, bufs, |cand, half_rho, scratch| integrate_cell(field, &self.sites, i as u32, cand, half_rho, coarse, scratch))
+    /// Site `i`'s cell on `field` ([`integrate_cell`] with `coarse`, full or lean), its
+    /// candidates found around it.
+    fn integrate_on<const FULL: bool>(&self, field: &PixelField, i: usize, coarse: (f64, f64), bufs: &mut Buffers) -> Cell {
+        self.with_candidates(i, bufs, |cand, half_rho, scratch| integrate_cell::<FULL>(field, &self.sites, i as u32, cand, half_rho, coarse, scratch))
+    }
+
+    /// Recomputes site `i`'s cell with every moment when the relaxer integrates leanly: the
+    /// same cell (the same bits in every sum a lean cell has) plus the moments that place a
+    /// split ([`super::incremental`]).
+    pub fn make_full(&mut self, i: usize) {
+        if self.lean {
+            self.lean = false;
+            self.compute(&[i]);
+            self.lean = true;
+        }
     }
 
     /// The polygon of site `i`'s cell for the current sites: a cap holding it and its
@@ -184,7 +200,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
     /// map a halving that `self` steers on was made from).
     pub fn cell_on(&mut self, field: &PixelField, i: usize) -> Cell {
         self.cell_evals += 1;
-        BUFFERS.with(|b| self.integrate_on(field, i, (2.0, 0.0), &mut b.borrow_mut()))
+        BUFFERS.with(|b| self.integrate_on::<true>(field, i, (2.0, 0.0), &mut b.borrow_mut()))
     }
 
     pub fn compute_all(&mut self) {
