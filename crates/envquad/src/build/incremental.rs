@@ -73,7 +73,7 @@ pub const DOMINATED_FRACTION: f64 = 0.95;
 
 /// Where to put the two directions that replace `cell`'s one: `(moved old, new)`.
 pub(crate) fn split_directions(cell: &Cell, site: Vec3) -> (Vec3, Vec3) {
-    // A lit full cell has radiance-weighted mass; a lean one (`Relaxer::lean`) has none.
+    // A lit full cell has radiance-weighted mass; a lean one (`integrate_cell`) has none.
     debug_assert!(cell.m.mass == 0.0 || cell.m.bright_mass > 0.0, "a split placed from a lean cell (see Relaxer::make_full)");
     // Centre and spread weighted by mass × radiance (w‖L‖²): they follow the brightest part
     // of the cell, so a sun inside a large sky cell is split itself rather than the sky
@@ -131,7 +131,7 @@ fn pick_owned(r: &mut Relaxer, own: &mut Ownership, norm: super::Norm, unsplitta
     let exact = |r: &mut Relaxer, own: &mut Ownership, i: usize| match fine {
         Some(f) => r.cells[i] = r.cell_on(f, i),
         None => {
-            r.compute(&[i]);
+            r.make_full(i);
             // The fresh sums replace the running ones (same pixels; no accumulated rounding).
             own.moments[i] = Sums::of(&r.cells[i].m);
         }
@@ -216,11 +216,11 @@ impl Growth<'_> {
                 o.flatten(field);
             }
             let picked = match own {
+                // Complete on the map itself (`fine`) when steering on a halving.
                 Some(o) => pick_owned(r, o, self.norm, unsplittable_at, self.fine),
-                None => pick(r, self.norm),
+                None => pick(r, self.norm).inspect(|&i| r.make_full(i)),
             };
             let Some(i) = picked else { break };
-            r.make_full(i);
             if !splittable(&r.cells[i]) {
                 self.dominated_splits += 1;
             }
@@ -261,11 +261,10 @@ impl Growth<'_> {
         }
         let mut r = Relaxer::new(field, sites, self.p.n);
         r.coarse = coarse;
-        // Exact whole-cell steps need a cell's radiance-weighted moments only to split it.
-        // Coarse cells stay full: their node threshold follows n, so a cell last computed at
-        // a smaller n is not what a fresh computation gives (rooitou_park, N = 300: 16 of 299
-        // picked cells, mass up to 1% apart), and recomputing it would move the split.
-        r.lean = !owned && !coarse;
+        // Coarse cells are computed full (`Relaxer::compute_one`): their node threshold
+        // follows n, so a cell last computed at a smaller n is not what a fresh computation
+        // gives (rooitou_park, N = 300: 16 of 299 picked cells, mass up to 1% apart), and
+        // completing a lean one before its split would move the split.
         let mut own = owned.then(|| Ownership::new(field));
         let iters = match &mut own {
             Some(o) => {
@@ -354,7 +353,6 @@ pub(crate) fn relax_incremental<'f, 'm>(
     let mut unsplittable_at = vec![None; r.len()];
     g.grow(&mut r, &mut own, &mut unsplittable_at, p.n);
     r.coarse = false;
-    r.lean = false;
     let (polish_iters, converged) = r.polish(theta, p.max_iterations);
     let final_max_weight = g.max_weight(&r, &None);
     if let Some(last) = g.history.last_mut() {

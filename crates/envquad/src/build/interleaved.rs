@@ -45,8 +45,6 @@ pub(crate) fn build_interleaved(field: &PixelField, p: &BuildParams, progress: O
             .par_iter_mut()
             .map(|rule| {
                 let mut r = Relaxer::new(field, std::mem::take(rule), n);
-                // Only the last round's cells are output.
-                r.lean = !last;
                 r.compute_all();
                 r
             })
@@ -65,7 +63,6 @@ pub(crate) fn build_interleaved(field: &PixelField, p: &BuildParams, progress: O
             }
         }
         let mut c = Relaxer::new(field, rules.concat(), n * m);
-        c.lean = !last;
         c.compute_all();
         let (comp_w, comp_dec) = (max_w(&c), c.max_decentration());
         history.push(HistoryRow {

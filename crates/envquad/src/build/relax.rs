@@ -12,7 +12,8 @@ use crate::sphere::{angle_between, Vec3};
 use rayon::prelude::*;
 use std::collections::BTreeSet;
 
-/// Sites, their grid, and the last computed cell of each.
+/// Sites, their grid, and the last computed cell of each (lean, see [`integrate_cell`],
+/// unless [`Relaxer::make_full`] completed it).
 pub(crate) struct Relaxer<'f, 'm> {
     pub field: &'f PixelField<'m>,
     pub sites: Vec<Vec3>,
@@ -31,10 +32,6 @@ pub(crate) struct Relaxer<'f, 'm> {
     /// radius are not opened): cheap, approximate cells to steer intermediate steps. Final
     /// weights and the convergence test always use exact cells.
     pub coarse: bool,
-    /// When set, cells are integrated leanly ([`integrate_cell`] without `FULL`: no
-    /// radiance-weighted moments), for steps that only move sites and pick the cell to split;
-    /// [`Relaxer::make_full`] completes the one to split. Output cells are always full.
-    pub lean: bool,
     planes_buf: Vec<u32>,
     /// The polygons of a move's old and new cell (see [`Move::Moved`]).
     poly_bufs: (PolygonEdges, PolygonEdges),
@@ -55,7 +52,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         let n = sites.len();
         let grid = SiteGrid::new(&sites);
         let rho0 = initial_rho(n.max(1));
-        Relaxer { field, sites, cells: vec![Cell::default(); n], decentration: vec![0.0; n], rho_hint: vec![rho0; n], grid, expected, cell_evals: 0, over_relaxation: 1.0, coarse: false, lean: false, planes_buf: Vec::new(), poly_bufs: Default::default() }
+        Relaxer { field, sites, cells: vec![Cell::default(); n], decentration: vec![0.0; n], rho_hint: vec![rho0; n], grid, expected, cell_evals: 0, over_relaxation: 1.0, coarse: false, planes_buf: Vec::new(), poly_bufs: Default::default() }
     }
 
     pub fn len(&self) -> usize {
@@ -142,7 +139,10 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         } else {
             (2.0, 0.0)
         };
-        let cell = if self.lean { self.integrate_on::<false>(self.field, i, coarse, bufs) } else { self.integrate_on::<true>(self.field, i, coarse, bufs) };
+        // Exact cells are lean: a Lloyd step, the weights, the output and the choice of the
+        // cell to split read no radiance-weighted moments; only placing a split does
+        // ([`Relaxer::make_full`]). Coarse cells are full (see `incremental`'s `open`).
+        let cell = if self.coarse { self.integrate_on::<true>(self.field, i, coarse, bufs) } else { self.integrate_on::<false>(self.field, i, coarse, bufs) };
         let rho = next_rho(cell.radius_cos);
         (cell, rho)
     }
@@ -153,15 +153,19 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         self.with_candidates(i, bufs, |cand, half_rho, scratch| integrate_cell::<FULL>(field, &self.sites, i as u32, cand, half_rho, coarse, scratch))
     }
 
-    /// Recomputes site `i`'s cell with every moment when the relaxer integrates leanly: the
-    /// same cell (the same bits in every sum a lean cell has) plus the moments that place a
-    /// split ([`super::incremental`]).
+    /// Recomputes site `i`'s exact cell with every moment: the same cell (the same bits in
+    /// every sum a lean one has, see [`integrate_cell`]) plus the radiance-weighted moments
+    /// that place a split ([`super::incremental::split_directions`]). A coarse cell already
+    /// has them and is left as it is.
     pub fn make_full(&mut self, i: usize) {
-        if self.lean {
-            self.lean = false;
-            self.compute(&[i]);
-            self.lean = true;
+        if self.coarse {
+            return;
         }
+        let cell = BUFFERS.with(|b| self.integrate_on::<true>(self.field, i, (2.0, 0.0), &mut b.borrow_mut()));
+        self.cell_evals += 1;
+        self.decentration[i] = centroid(&cell).map_or(0.0, |c| angle_between(self.sites[i], c));
+        self.rho_hint[i] = next_rho(cell.radius_cos);
+        self.cells[i] = cell;
     }
 
     /// The polygon of site `i`'s cell for the current sites: a cap holding it and its
