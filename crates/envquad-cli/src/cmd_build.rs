@@ -122,25 +122,32 @@ pub fn run(a: BuildArgs) -> Result<()> {
         let s = &out.rules.stats;
         let f = |k: &str| s.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
         let rules = out.rules.rules.len();
-        let relaxed = if method.is_voronoi() {
-            format!(", max decentration {:.3}° (θ_T {:.3}°)", f("max_decentration_deg"), params.threshold_rad().to_degrees())
+        let theta_deg = params.threshold_rad().to_degrees();
+        let lights = format!("{}{} light{} ({})", if rules > 1 { format!("{rules} rules × ") } else { String::new() }, a.n, if a.n == 1 { "" } else { "s" }, method.name());
+        let weight = |w: f64, ratio: f64| format!("max weight {w:.4e} ({ratio:.2}× the lower bound)");
+        if method == Method::Interleaved {
+            // §4.2 runs a fixed number of rounds: θ_T bounds only the initial rule, and the
+            // separate rules end decentred by the composite steps — say so, with the composite.
+            let c = |k: &str| s.get("composite").and_then(|c| c.get(k)).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
+            println!(
+                "wrote {}: {lights}; separate rules: {}, max decentration {:.3}° after {} rounds (θ_T {theta_deg:.3}° bounds the initial rule); composite of {}: {}, max decentration {:.3}°; {:.3} s",
+                a.output.display(),
+                weight(f("max_weight"), f("max_weight_ratio")),
+                f("max_decentration_deg"),
+                a.rounds,
+                rules * a.n,
+                weight(c("max_weight"), c("max_weight_ratio")),
+                c("max_decentration_deg"),
+                f("build_seconds"),
+            );
         } else {
-            String::new()
-        };
-        println!(
-            "wrote {}: {}{} light{} ({}), max weight {:.4e} ({:.2}× the lower bound){}, {:.3} s",
-            a.output.display(),
-            if rules > 1 { format!("{rules} rules × ") } else { String::new() },
-            a.n,
-            if a.n == 1 { "" } else { "s" },
-            method.name(),
-            f("max_weight"),
-            f("max_weight_ratio"),
-            relaxed,
-            f("build_seconds"),
-        );
-        if s.get("converged").and_then(|v| v.as_bool()) == Some(false) {
-            println!("note: the iteration cap ({}) was reached before every decentration fell below θ_T", a.max_iterations);
+            let relaxed = if method.is_voronoi() { format!(", max decentration {:.3}° (θ_T {theta_deg:.3}°)", f("max_decentration_deg")) } else { String::new() };
+            println!("wrote {}: {lights}, {}{relaxed}, {:.3} s", a.output.display(), weight(f("max_weight"), f("max_weight_ratio")), f("build_seconds"));
+        }
+        let converged = s.get("converged").or_else(|| s.get("initial_rule").and_then(|i| i.get("converged")));
+        if converged.and_then(|v| v.as_bool()) == Some(false) {
+            let which = if method == Method::Interleaved { " of the initial rule" } else { "" };
+            println!("note: the iteration cap ({}) was reached before every decentration{which} fell below θ_T", a.max_iterations);
         }
     }
     Ok(())

@@ -62,6 +62,30 @@ fn interleaved_build_writes_m_rules_and_composite() {
     assert_eq!(set.composite.unwrap().lights.len(), 24);
 }
 
+/// The summary of a build states the rule file's own figures: for an interleaved rule the
+/// separate rules' and the composite's, with the rounds, and the iteration cap of its initial
+/// rule when that was reached; for an incremental rule its decentration against θ_T.
+#[test]
+fn build_summaries_state_the_rule_files_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let rule = dir.path().join("i.json");
+    let o = envquad(&["build", "--method", "interleaved", "-n", "8", "-m", "3", "--rounds", "2", "-o", rule.to_str().unwrap()]);
+    let line = ok(&o);
+    let stats = envquad::rule::read_rule_file(&rule).unwrap().stats;
+    let (sep, comp) = (stats["max_weight"].as_f64().unwrap(), stats["composite"]["max_weight"].as_f64().unwrap());
+    assert!(line.contains(&format!("separate rules: max weight {sep:.4e}")), "{line}");
+    assert!(line.contains(&format!("composite of 24: max weight {comp:.4e}")), "{line}");
+    assert!(line.contains("after 2 rounds (θ_T") && !line.contains("note:"), "{line}");
+    let o = envquad(&["build", "--method", "interleaved", "-n", "8", "-m", "3", "--max-iterations", "1", "-o", rule.to_str().unwrap()]);
+    assert!(ok(&o).contains("note: the iteration cap (1) was reached before every decentration of the initial rule fell below θ_T"), "{}", ok(&o));
+    let o = envquad(&["build", "-n", "12", "-o", rule.to_str().unwrap()]);
+    let line = ok(&o);
+    let stats = envquad::rule::read_rule_file(&rule).unwrap().stats;
+    let dec = stats["max_decentration_deg"].as_f64().unwrap();
+    assert!(line.contains(&format!("12 lights (incremental), max weight {:.4e}", stats["max_weight"].as_f64().unwrap())), "{line}");
+    assert!(line.contains(&format!("max decentration {dec:.3}° (θ_T")) && !line.contains("note:"), "{line}");
+}
+
 #[test]
 fn bad_inputs_give_one_line_errors_and_no_output() {
     let dir = tempfile::tempdir().unwrap();
