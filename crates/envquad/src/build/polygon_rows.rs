@@ -233,7 +233,6 @@ impl PlaneRow {
             _ => Some(Some(hull)),
         }
     }
-
 }
 
 #[cfg(test)]
@@ -332,16 +331,13 @@ mod tests {
         assert!(rows_held as f64 > 0.85 * rows_inner as f64, "{rows_held} of {rows_inner} rows held");
         assert!(inside_held as f64 > 0.7 * inside as f64, "{inside_held} of {inside} centres held");
     }
-}
 
-#[cfg(test)]
-mod acos_tests {
     #[test]
     fn acos_approx_is_within_its_bound() {
         let mut worst = 0.0f64;
         for i in 0..=400_000 {
             let x = -1.0 + i as f64 / 200_000.0;
-            worst = worst.max((super::acos_approx(x) - x.acos()).abs());
+            worst = worst.max((acos_approx(x) - x.acos()).abs());
         }
         assert!(worst < 2.5e-8, "worst error {worst:e}");
         assert!(worst > 1e-9, "the bound is not vacuous: {worst:e}");
