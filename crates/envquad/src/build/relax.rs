@@ -129,7 +129,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
 
     /// The exact cell of site `i` for the current sites, and the candidate radius to try
     /// first next time.
-    fn compute_one(&self, i: usize, bufs: &mut Buffers) -> (Cell, f64) {
+    fn compute_one(&self, i: usize, full: bool, bufs: &mut Buffers) -> (Cell, f64) {
         // Coarse nodes: at most 1/12 of the radius of a cap of area 4π/n, and 1/50 of a
         // mean cell's mass at the target N. Both depend only on the configuration, so a
         // recomputation of an unchanged cell gives the same cell.
@@ -139,10 +139,10 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         } else {
             (2.0, 0.0)
         };
-        // Exact cells are lean: a Lloyd step, the weights, the output and the choice of the
-        // cell to split read no radiance-weighted moments; only placing a split does
-        // ([`Relaxer::make_full`]). Coarse cells are full (see `incremental`'s `open`).
-        let cell = if self.coarse { self.integrate_on::<true>(self.field, i, coarse, bufs) } else { self.integrate_on::<false>(self.field, i, coarse, bufs) };
+        // Exact cells are lean unless `full`: a Lloyd step, the weights, the output and the
+        // choice of the cell to split read no radiance-weighted moments; only placing a split
+        // does ([`Relaxer::make_full`]). Coarse cells are full (see `incremental`'s `open`).
+        let cell = if full || self.coarse { self.integrate_on::<true>(self.field, i, coarse, bufs) } else { self.integrate_on::<false>(self.field, i, coarse, bufs) };
         let rho = next_rho(cell.radius_cos);
         (cell, rho)
     }
@@ -158,14 +158,9 @@ impl<'f, 'm> Relaxer<'f, 'm> {
     /// that place a split ([`super::incremental::split_directions`]). A coarse cell already
     /// has them and is left as it is.
     pub fn make_full(&mut self, i: usize) {
-        if self.coarse {
-            return;
+        if !self.coarse {
+            self.compute_cells(&[i], true);
         }
-        let cell = BUFFERS.with(|b| self.integrate_on::<true>(self.field, i, (2.0, 0.0), &mut b.borrow_mut()));
-        self.cell_evals += 1;
-        self.decentration[i] = centroid(&cell).map_or(0.0, |c| angle_between(self.sites[i], c));
-        self.rho_hint[i] = next_rho(cell.radius_cos);
-        self.cells[i] = cell;
     }
 
     /// The polygon of site `i`'s cell for the current sites: a cap holding it and its
@@ -190,7 +185,12 @@ impl<'f, 'm> Relaxer<'f, 'm> {
 
     /// Recomputes the cells of `which` (in parallel), updating decentrations.
     pub fn compute(&mut self, which: &[usize]) {
-        let one = |i: usize| BUFFERS.with(|b| self.compute_one(i, &mut b.borrow_mut()));
+        self.compute_cells(which, false);
+    }
+
+    /// [`Relaxer::compute`], with every moment when `full`.
+    fn compute_cells(&mut self, which: &[usize], full: bool) {
+        let one = |i: usize| BUFFERS.with(|b| self.compute_one(i, full, &mut b.borrow_mut()));
         let results: Vec<(Cell, f64)> = if which.len() >= 2 { which.par_iter().map(|&i| one(i)).collect() } else { which.iter().map(|&i| one(i)).collect() };
         self.cell_evals += which.len() as u64;
         for (&i, (cell, rho)) in which.iter().zip(results) {
