@@ -416,9 +416,13 @@ impl<'f, 'm> Relaxer<'f, 'm> {
     }
 }
 
-/// The candidate radius to try first for a cell whose farthest point is at `acos(radius_cos)`.
+/// The candidate radius to try first for a cell whose farthest point is at `acos(radius_cos)`:
+/// half of it must cover the cell the next time it is computed, after its neighbours moved.
+/// With 15% to spare, 84% of the cells at N = 3000 (st_fagans_interior) needed a second,
+/// doubled search; with 50%, 3% do, and the candidates searched and clipped fall from 57 to 25
+/// a cell (−10% instructions).
 fn next_rho(radius_cos: f64) -> f64 {
-    2.0 * radius_cos.clamp(-1.0, 1.0).acos() * 1.15 + 1e-5
+    2.0 * radius_cos.clamp(-1.0, 1.0).acos() * 1.5 + 1e-5
 }
 
 /// How many of a cell's candidates, nearest first, are clipped in order of distance (see
