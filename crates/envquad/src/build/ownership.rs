@@ -25,6 +25,8 @@
 //! scratch at the end). Pixel counts are integers and stay exact: a cell whose lit-pixel
 //! count is zero has no mass, whatever rounding left in its float sums.
 
+mod walk;
+
 use super::cap_rows::{clip_run, enclosing_cap, for_each_run, wrapped_runs, Columns, PolarCap};
 use super::polygon_rows::PolygonRows;
 use super::cell::{may_meet, Cap};
@@ -68,6 +70,13 @@ pub(crate) struct Ownership {
     band: (PolygonRows, PolygonRows),
     /// [`BAND_MIN_ROWS`] (tests lower it to exercise both kinds of flat scan on small maps).
     band_min_rows: f64,
+    /// Whether flat moves walk the ends of the mover's runs ([`Traversal::scan_walk`]; tests
+    /// turn it off to exercise the full scans).
+    walk: bool,
+    /// The buffer of [`Traversal::scan_walk`].
+    walk_changes: Vec<walk::Change>,
+    /// Moves walked, and how many of them ended with a full scan (for tests).
+    walk_stats: (u64, u64),
 }
 
 /// The sums of a set of pixels that a Lloyd step (the mass centroid) and the choice of the
@@ -167,7 +176,7 @@ impl Ownership {
         let mut node_owner = vec![NONE; field.nodes.len()];
         node_owner[0] = if field.nodes[0].valid { 0 } else { NONE };
         let (w, h) = (field.map().width(), field.map().height());
-        Ownership { node_owner, pixel_owner: vec![0; w * h], flat: false, moments: vec![Sums::of(&field.total)], version: vec![0], moves: 0, band: Default::default(), band_min_rows: BAND_MIN_ROWS }
+        Ownership { node_owner, pixel_owner: vec![0; w * h], flat: false, moments: vec![Sums::of(&field.total)], version: vec![0], moves: 0, band: Default::default(), band_min_rows: BAND_MIN_ROWS, walk: true, walk_changes: Vec::new(), walk_stats: (0, 0) }
     }
 
     /// The exact ownership of `sites` (each pixel to the largest dot product, ties to the
@@ -177,7 +186,7 @@ impl Ownership {
     pub fn from_sites(field: &PixelField, sites: &[Vec3]) -> Self {
         let (w, h) = (field.map().width(), field.map().height());
         let n = sites.len();
-        let mut own = Ownership { node_owner: vec![NONE; field.nodes.len()], pixel_owner: vec![0; w * h], flat: false, moments: vec![Sums::default(); n], version: vec![0; n], moves: 0, band: Default::default(), band_min_rows: BAND_MIN_ROWS };
+        let mut own = Ownership { node_owner: vec![NONE; field.nodes.len()], pixel_owner: vec![0; w * h], flat: false, moments: vec![Sums::default(); n], version: vec![0; n], moves: 0, band: Default::default(), band_min_rows: BAND_MIN_ROWS, walk: true, walk_changes: Vec::new(), walk_stats: (0, 0) };
         let all: Vec<u32> = (0..n as u32).collect();
         own.label(field, sites, 0, &all);
         own
@@ -285,8 +294,13 @@ impl Ownership {
                 Move::Moved { .. } => None,
                 Move::Inserted { bound, .. } => bound,
             };
-            match (*mv, scan) {
-                (Move::Moved { from, old_poly, new_poly, .. }, Some(cap)) if !old_poly.is_empty() && !new_poly.is_empty() && t.band_pays(cap, from) => t.scan_band(cap, from, old_poly, new_poly),
+            let walk = match (*mv, scan) {
+                (Move::Moved { from, new_poly, .. }, Some(_)) if t.own.walk && !new_poly.is_empty() && t.apart(from) && t.apart(b) => walk::NewRegionRows::of(b, new_poly, sites, &field.map().world_from_env),
+                _ => None,
+            };
+            match (*mv, scan, walk) {
+                (_, Some(cap), Some(rows)) => t.scan_walk(cap, &rows),
+                (Move::Moved { from, old_poly, new_poly, .. }, Some(cap), None) if !old_poly.is_empty() && !new_poly.is_empty() && t.band_pays(cap, from) => t.scan_band(cap, from, old_poly, new_poly),
                 _ => t.scan(scan),
             }
             return;
@@ -320,9 +334,11 @@ impl Ownership {
 
     /// Gives every pixel its owner and drops the node labels: from now on a move scans the
     /// pixels of a cap holding the old and the new cell, row by row ([`for_each_run`]), and
-    /// decides each by the same exact test. For small cells that is several times cheaper than
-    /// descending the pyramid from its root, for large ones far dearer (it cannot hand over
-    /// whole nodes), hence [`Ownership::flat_pays`]. Lat-long maps only.
+    /// decides each by the same exact test — or, for most moves, only the pixels at the ends
+    /// of the mover's runs in those rows ([`Traversal::scan_walk`]). For small cells that is
+    /// several times cheaper than descending the pyramid from its root, for large ones far
+    /// dearer (it cannot hand over whole nodes), hence [`Ownership::flat_pays`]. Lat-long maps
+    /// only.
     pub fn flatten(&mut self, field: &PixelField) {
         assert!(field.latlong_tables().is_some(), "a flat ownership scans lat-long rows");
         if self.flat {
@@ -683,8 +699,13 @@ impl Traversal<'_, '_, '_> {
     /// owners' dot products, scaled by the sites' distance.
     fn band_pays(&self, cap: Cap, from: Vec3) -> bool {
         let rows = cap.2.atan2(cap.1) * self.field.map().height() as f64 / std::f64::consts::PI;
-        let apart = |d: Vec3| self.old_dirs.iter().all(|&o| (d - o).length_squared() >= 1e-8);
-        rows >= self.own.band_min_rows && apart(from) && apart(self.b)
+        rows >= self.own.band_min_rows && self.apart(from) && self.apart(self.b)
+    }
+
+    /// Whether `d` lies at least 1e-4 from every old neighbour, so that the unit normals of its
+    /// bisectors with them are accurate far beyond the margins of the row computations.
+    fn apart(&self, d: Vec3) -> bool {
+        self.old_dirs.iter().all(|&o| (d - o).length_squared() >= 1e-8)
     }
 
     /// A flat ownership's move of k from `from` to `b`, as [`Traversal::scan`] but in each row
@@ -711,15 +732,23 @@ impl Traversal<'_, '_, '_> {
         let rad_per_col = std::f64::consts::TAU / w as f64;
         let col_of = |phi: f64| phi / rad_per_col - 0.5;
         let wi = w as i64;
-        let mut tr = Transfers::default();
+        // The pixels handed over, summed at the end in the order of a scan of the whole cap
+        // (columns ascending in each row, also across the seam), so that the sums do not
+        // depend on the kind of scan.
+        let mut changes = std::mem::take(&mut self.own.walk_changes);
+        changes.clear();
         // Unwrapped columns [a, b] (fewer than a row) of row y, judged or (`own`) only k's
         // pixels skipped.
-        let run = |t: &mut Self, tr: &mut Transfers, y: usize, a: i64, b: i64, own: bool| {
+        let run = |t: &mut Self, changes: &mut Vec<walk::Change>, y: usize, a: i64, b: i64, own: bool| {
+            if !own {
+                t.judge_into(y, a, b, changes);
+                return;
+            }
             for (x0, x1) in wrapped_runs(a, b, w) {
-                if own {
-                    t.skip_own(tr, y, x0, x1);
-                } else {
-                    t.scan_run(tr, y, x0, x1);
+                for x in x0..x1 {
+                    if t.own.pixel_owner[y * w + x] != t.k {
+                        t.judge_into(y, x as i64, x as i64, changes);
+                    }
                 }
             }
         };
@@ -750,16 +779,19 @@ impl Traversal<'_, '_, '_> {
             let inner = new_span
                 .map(|(lo, hi)| ((col_of(lo).ceil() as i64 + 1).max(first), (col_of(hi).floor() as i64 - 1).min(last)))
                 .filter(|&(x1, x2)| x1 <= x2 && new.holds(tables, y, x1, x2));
+            let start = changes.len();
             match inner {
                 Some((x1, x2)) => {
-                    run(self, &mut tr, y, first, x1 - 1, false);
-                    run(self, &mut tr, y, x1, x2, true);
-                    run(self, &mut tr, y, x2 + 1, last, false);
+                    run(self, &mut changes, y, first, x1 - 1, false);
+                    run(self, &mut changes, y, x1, x2, true);
+                    run(self, &mut changes, y, x2 + 1, last, false);
                 }
-                None => run(self, &mut tr, y, first, last, false),
+                None => run(self, &mut changes, y, first, last, false),
             }
+            walk::sort_row(&mut changes[start..]);
         }
-        self.flush(&mut tr);
+        self.record_all(&changes);
+        self.own.walk_changes = changes;
         self.own.band = band;
     }
 
@@ -862,7 +894,7 @@ mod tests {
             let mut own = Ownership::new(&field);
             let mut changed = Vec::new();
             let mut checked = 0;
-            for step in 0..90 {
+            for step in 0..130 {
                 changed.clear();
                 if step == 40 {
                     // Rebuilt from scratch: the same owners and sums, and moves go on from there.
@@ -870,12 +902,16 @@ mod tests {
                 } else if step == 60 && projection == Projection::LatLong {
                     // From here on the moves scan the pixels of a flat ownership: until step
                     // 75 only the columns of the cells' polygons (`Traversal::scan_band`, for
-                    // any cell size), then those of the cap around them (on these small maps).
+                    // any cell size), then those of the cap around them (on these small maps),
+                    // from step 90 on they walk the ends of the mover's runs (`scan_walk`).
                     own.flatten(&field);
                     assert!(own.is_flat());
                     own.band_min_rows = 0.0;
+                    own.walk = false;
                 } else if step == 75 {
                     own.band_min_rows = BAND_MIN_ROWS;
+                } else if step == 90 {
+                    own.walk = true;
                 } else if r.len() < 24 && step % 3 == 0 {
                     r.insert_owned(&mut own, uniform_sphere(&mut rng), 0, &mut changed);
                 } else {
@@ -910,8 +946,76 @@ mod tests {
                 }
                 checked += 1;
             }
-            assert_eq!(checked, 90);
+            assert_eq!(checked, 130);
             assert_eq!(r.len(), 24, "{projection:?}: all sites inserted");
+            if projection == Projection::LatLong {
+                assert!(own.walk_stats.0 >= 10, "{projection:?}: {} moves walked", own.walk_stats.0);
+            }
+        }
+    }
+
+    /// Lloyd steps of many small cells, the regime the walk is for (`Traversal::scan_walk`):
+    /// after every move each pixel's owner equals the brute-force one — on a lat-long map with
+    /// and without a rotation (cells across the seam and at the poles), with a black band and a
+    /// few very bright pixels. Most moves are walked, and some end with the full scan a new
+    /// neighbour calls for. The same moves scanned over the cells' polygons
+    /// (`Traversal::scan_band`) or over the whole cap (`Traversal::scan`) give the same sums
+    /// bit for bit: the hand-overs are summed in one order whatever the scan.
+    #[test]
+    fn walked_moves_match_brute_force() {
+        for rot in [WorldFromEnv::default(), WorldFromEnv::new(UpAxis::Z, 23.0)] {
+            let (w, h) = (160, 80);
+            let data = (0..w * h)
+                .map(|i| {
+                    let (x, y) = (i % w, i / w);
+                    if (30..34).contains(&y) {
+                        [0.0; 3]
+                    } else if i % 997 == 5 {
+                        [300.0, 200.0, 100.0]
+                    } else {
+                        [1.0 + ((x * 7 + y * 13) % 11) as f32, 0.5 + (x % 5) as f32, 1.0]
+                    }
+                })
+                .collect();
+            let mut map = EnvMap::new(RgbImage::from_data(w, h, data), Projection::LatLong);
+            map.world_from_env = rot;
+            let field = PixelField::new(&map, Norm::Luminance);
+            let mut rng = Pcg32::new(11, 3);
+            let n = 120;
+            let sites: Vec<Vec3> = (0..n).map(|_| uniform_sphere(&mut rng)).collect();
+            // (walk, band_min_rows): walked, band scans for every cell, whole caps.
+            let mut finals = Vec::new();
+            for (walk, band_min_rows) in [(true, BAND_MIN_ROWS), (false, 0.0), (false, f64::INFINITY)] {
+                let mut r = Relaxer::new(&field, sites.clone(), n);
+                let mut own = Ownership::from_sites(&field, &sites);
+                own.flatten(&field);
+                (own.walk, own.band_min_rows) = (walk, band_min_rows);
+                let mut changed = Vec::new();
+                for step in 0..600 {
+                    let i = step % n;
+                    let Some(c) = own.moments[i].centroid() else { continue };
+                    changed.clear();
+                    r.move_owned(&mut own, i, c, &mut changed);
+                    if walk && (step % 3 == 0 || step >= 480) {
+                        let (owner, _) = oracle(&field, &r.sites);
+                        for y in 0..h {
+                            for x in 0..w {
+                                assert_eq!(own.owner_of(&field, x as u32, y as u32), owner[y * w + x], "step {step}: owner of pixel ({x}, {y})");
+                            }
+                        }
+                    }
+                }
+                if walk {
+                    let (walked, rescanned) = own.walk_stats;
+                    assert!(walked >= 400, "{walked} of 600 moves walked");
+                    assert!(rescanned >= 1 && rescanned < walked / 5, "{rescanned} of {walked} walked moves rescanned");
+                } else {
+                    assert_eq!(own.walk_stats.0, 0);
+                }
+                finals.push((r.sites.clone(), own.moments.clone()));
+            }
+            assert!(finals[1] == finals[0], "band scans: other sums than walks");
+            assert!(finals[2] == finals[0], "cap scans: other sums than walks");
         }
     }
 }
