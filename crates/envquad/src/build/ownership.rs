@@ -954,6 +954,29 @@ mod tests {
         }
     }
 
+    /// Every walked move of real builds — forest_slope N = 1000 (where a cell at the south pole
+    /// once reached round the back of its rows past a walk) and rooitou_park N = 2000 with a
+    /// rotation — is followed by a scan of its whole cap, which must hand over nothing more.
+    /// Skipped without ../shared.
+    #[test]
+    fn walked_moves_of_real_builds_miss_nothing() {
+        let dir = std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/hdri"));
+        if !dir.is_dir() {
+            eprintln!("skipping: shared maps not found at {} (tests on real maps need ../shared)", dir.display());
+            return;
+        }
+        walk::VERIFY_WALKS.store(true, std::sync::atomic::Ordering::Relaxed);
+        for (name, n, rot) in [("forest_slope_1k.hdr", 1000, WorldFromEnv::default()), ("rooitou_park_1k.hdr", 2000, WorldFromEnv::new(UpAxis::Y, 33.0))] {
+            let img = crate::io::read_image(&dir.join(name), &Default::default()).expect("shared map loads");
+            let mut map = EnvMap::new(img.image, Projection::LatLong);
+            map.world_from_env = rot;
+            let params = crate::build::BuildParams { n, threads: Some(1), ..Default::default() };
+            let out = crate::build::build(&map, &params, None).expect("the build succeeds");
+            assert_eq!(out.rules.rules[0].lights.len(), n, "{name}");
+        }
+        walk::VERIFY_WALKS.store(false, std::sync::atomic::Ordering::Relaxed);
+    }
+
     /// Lloyd steps of many small cells, the regime the walk is for (`Traversal::scan_walk`):
     /// after every move each pixel's owner equals the brute-force one — on a lat-long map with
     /// and without a rotation (cells across the seam and at the poles), with a black band and a

@@ -138,6 +138,11 @@ impl NewRegionRows {
     }
 }
 
+/// Tests set this to follow every walked move by a scan of its whole cap, which must change
+/// nothing (a second scan of a move's pixels hands over none of them).
+#[cfg(test)]
+pub(crate) static VERIFY_WALKS: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
 /// A pixel the move hands over: row, wrapped column, old and new owner.
 pub(super) type Change = (u32, u32, u32, u32);
 
@@ -290,6 +295,12 @@ impl Traversal<'_, '_, '_> {
             self.scan(Some(cap));
         } else {
             self.record_all(&changes);
+            #[cfg(test)]
+            if VERIFY_WALKS.load(std::sync::atomic::Ordering::Relaxed) {
+                let before = self.own.moments.clone();
+                self.scan(Some(cap));
+                assert!(before == self.own.moments, "a walked move of site {k} left pixels that a scan of its cap hands over");
+            }
         }
         self.own.walk_changes = changes;
     }
