@@ -14,9 +14,8 @@
 //! * a walk outwards stops at a pixel `k` does not gain. If its owner is an old neighbour, that
 //!   neighbour beats `b` there, the pixel lies outside `S`, and so does everything beyond it.
 //!   If its owner is another site, the pixel may lie in `S` with more of `k`'s new cell
-//!   beyond (the new cell has a neighbour the old did not): the move then ends with a full
-//!   scan of its cap, which finds the rest (the test of a pixel already handed over returns
-//!   its new owner, so the second pass changes nothing else).
+//!   beyond (the new cell has a neighbour the old did not): the walk is then undone and the
+//!   move scans its whole cap instead ([`Traversal::scan`]).
 //!
 //! "One interval" is meant within the row's window, the columns of a cap holding both cells.
 //! `S` meets a row in one arc of the full circle unless an edge's great circle turns towards
@@ -26,9 +25,13 @@
 //! that hemisphere spans less than π of longitude) and the window spans less than half the row.
 //! Rows that fail either, rows without an old pixel that `S` reaches, rows whose old pixels are
 //! not one run, rows where every old pixel is lost and rows around a pole are judged pixel by
-//! pixel, as a full scan does. Per move this judges a few pixels per row instead of every pixel of a cap around
-//! both cells. The pixels that change hands, and the order in which they are summed (rows
-//! ascending, columns ascending), are those of the full scan ([`Traversal::scan`]).
+//! pixel, as a full scan does. Per move this judges a few pixels per row instead of every
+//! pixel of a cap around both cells (at N = 3000 on a 1k map, ≈ 980).
+//!
+//! The pixels that change hands are collected and summed in the order of a full scan (rows
+//! ascending, columns ascending from 0), as the band scan's are: the sums, and so the rules,
+//! do not depend on which scan a move took. The tests compare every walked move of two real
+//! builds with a full scan (`VERIFY_WALKS`) and 600 walked Lloyd steps with brute force.
 
 use super::{Transfers, Traversal};
 use crate::build::cap_rows::{wrapped_runs, Columns, PolarCap};
