@@ -294,6 +294,9 @@ impl Ownership {
                 Move::Moved { .. } => None,
                 Move::Inserted { bound, .. } => bound,
             };
+            // A move walks the ends of its runs where the region holding its new cell allows
+            // (`walk`); else, for large cells, it scans the columns of its polygons; else the
+            // whole cap. All three hand over the same pixels and sum them in the same order.
             let walk = match (*mv, scan) {
                 (Move::Moved { from, new_poly, .. }, Some(_)) if t.own.walk && !new_poly.is_empty() && t.apart(from) && t.apart(b) => walk::NewRegionRows::of(b, new_poly, sites, &field.map().world_from_env),
                 _ => None,
