@@ -73,8 +73,9 @@ pub(crate) struct Ownership {
     /// Whether flat moves walk the ends of the mover's runs ([`Traversal::scan_walk`]; tests
     /// turn it off to exercise the full scans).
     walk: bool,
-    /// The buffer of [`Traversal::scan_walk`].
-    walk_changes: Vec<walk::Change>,
+    /// The pixels a flat move hands over, collected before they are summed
+    /// ([`Traversal::record_all`]); kept for its capacity.
+    flat_changes: Vec<Change>,
     /// Moves walked, and how many of them ended with a full scan (for tests).
     walk_stats: (u64, u64),
 }
@@ -176,7 +177,7 @@ impl Ownership {
         let mut node_owner = vec![NONE; field.nodes.len()];
         node_owner[0] = if field.nodes[0].valid { 0 } else { NONE };
         let (w, h) = (field.map().width(), field.map().height());
-        Ownership { node_owner, pixel_owner: vec![0; w * h], flat: false, moments: vec![Sums::of(&field.total)], version: vec![0], moves: 0, band: Default::default(), band_min_rows: BAND_MIN_ROWS, walk: true, walk_changes: Vec::new(), walk_stats: (0, 0) }
+        Ownership { node_owner, pixel_owner: vec![0; w * h], flat: false, moments: vec![Sums::of(&field.total)], version: vec![0], moves: 0, band: Default::default(), band_min_rows: BAND_MIN_ROWS, walk: true, flat_changes: Vec::new(), walk_stats: (0, 0) }
     }
 
     /// The exact ownership of `sites` (each pixel to the largest dot product, ties to the
@@ -186,7 +187,7 @@ impl Ownership {
     pub fn from_sites(field: &PixelField, sites: &[Vec3]) -> Self {
         let (w, h) = (field.map().width(), field.map().height());
         let n = sites.len();
-        let mut own = Ownership { node_owner: vec![NONE; field.nodes.len()], pixel_owner: vec![0; w * h], flat: false, moments: vec![Sums::default(); n], version: vec![0; n], moves: 0, band: Default::default(), band_min_rows: BAND_MIN_ROWS, walk: true, walk_changes: Vec::new(), walk_stats: (0, 0) };
+        let mut own = Ownership { node_owner: vec![NONE; field.nodes.len()], pixel_owner: vec![0; w * h], flat: false, moments: vec![Sums::default(); n], version: vec![0; n], moves: 0, band: Default::default(), band_min_rows: BAND_MIN_ROWS, walk: true, flat_changes: Vec::new(), walk_stats: (0, 0) };
         let all: Vec<u32> = (0..n as u32).collect();
         own.label(field, sites, 0, &all);
         own
@@ -678,21 +679,23 @@ impl Traversal<'_, '_, '_> {
         let tables = field.latlong_tables().expect("a flat ownership is lat-long");
         let rot = map.world_from_env;
         let safe = (self.k_safe_cos < 1.0).then(|| PolarCap::new(rot.apply_inverse(self.b), self.k_safe_cos));
-        let mut tr = Transfers::default();
+        let mut changes = std::mem::take(&mut self.own.flat_changes);
+        changes.clear();
         let mut run = |t: &mut Self, y: usize, x0: usize, x1: usize| {
             let (a, b) = match &safe {
                 Some(c) => clip_run(x0, x1, w, c.columns(tables, y, false)),
                 None => (x0, x0),
             };
-            t.scan_run(&mut tr, y, x0, a);
-            t.skip_own(&mut tr, y, a, b);
-            t.scan_run(&mut tr, y, b, x1);
+            t.judge_run_into(y, x0, a, &mut changes);
+            t.judge_others_into(y, a, b, &mut changes);
+            t.judge_run_into(y, b, x1, &mut changes);
         };
         match cap {
             Some((c, cos_r, _)) => for_each_run(tables, rot.apply_inverse(c), cos_r, |y, x0, x1| run(self, y, x0, x1)),
             None => (0..h).for_each(|y| run(self, y, 0, w)),
         }
-        self.flush(&mut tr);
+        self.record_all(&changes);
+        self.own.flat_changes = changes;
     }
 
     /// Whether [`Traversal::scan_band`] should take a flat move from `from` whose cells lie in
@@ -738,20 +741,16 @@ impl Traversal<'_, '_, '_> {
         // The pixels handed over, summed at the end in the order of a scan of the whole cap
         // (columns ascending in each row, also across the seam), so that the sums do not
         // depend on the kind of scan.
-        let mut changes = std::mem::take(&mut self.own.walk_changes);
+        let mut changes = std::mem::take(&mut self.own.flat_changes);
         changes.clear();
         // Unwrapped columns [a, b] (fewer than a row) of row y, judged or (`own`) only k's
         // pixels skipped.
-        let run = |t: &mut Self, changes: &mut Vec<walk::Change>, y: usize, a: i64, b: i64, own: bool| {
-            if !own {
-                t.judge_into(y, a, b, changes);
-                return;
-            }
+        let run = |t: &mut Self, changes: &mut Vec<Change>, y: usize, a: i64, b: i64, own: bool| {
             for (x0, x1) in wrapped_runs(a, b, w) {
-                for x in x0..x1 {
-                    if t.own.pixel_owner[y * w + x] != t.k {
-                        t.judge_into(y, x as i64, x as i64, changes);
-                    }
+                if own {
+                    t.judge_others_into(y, x0, x1, changes);
+                } else {
+                    t.judge_run_into(y, x0, x1, changes);
                 }
             }
         };
@@ -791,51 +790,74 @@ impl Traversal<'_, '_, '_> {
                 }
                 None => run(self, &mut changes, y, first, last, false),
             }
-            walk::sort_row(&mut changes[start..]);
+            sort_row(&mut changes[start..]);
         }
         self.record_all(&changes);
-        self.own.walk_changes = changes;
+        self.own.flat_changes = changes;
         self.own.band = band;
     }
 
-    /// Pixels `[x0, x1)` of row `y` whose centres lie well inside k's safe cap: k's stay k's,
-    /// others are judged.
+    /// The pixels `[x0, x1)` of row `y` judged as [`Traversal::scan`] judges them, the ones
+    /// that change hands handed over and noted in `changes` (columns ascending).
     #[inline]
-    fn skip_own(&mut self, tr: &mut Transfers, y: usize, x0: usize, x1: usize) {
-        let w = self.field.map().width();
-        let k = self.k;
-        for x in x0..x1 {
-            if self.own.pixel_owner[y * w + x] != k {
-                self.scan_run(tr, y, x, x + 1);
-            }
-        }
-    }
-
-    /// [`Traversal::scan`] over the pixels `[x0, x1)` of row `y`.
-    #[inline]
-    fn scan_run(&mut self, tr: &mut Transfers, y: usize, x0: usize, x1: usize) {
-        if x0 >= x1 {
-            return;
-        }
+    fn judge_run_into(&mut self, y: usize, x0: usize, x1: usize, changes: &mut Vec<Change>) {
         let field = self.field;
         let map = field.map();
         let w = map.width();
         let t = field.latlong_tables().expect("a flat ownership is lat-long");
         let (rot, identity) = (&map.world_from_env, map.world_from_env.is_identity());
-        let (st, ct, sr) = (t.sin_theta[y], t.cos_theta[y], t.row_sr[y]);
-        let row = &map.image.data[y * w..(y + 1) * w];
-        let (sin_phi, cos_phi) = (&t.sin_phi[x0..x1], &t.cos_phi[x0..x1]);
+        let (st, ct) = (t.sin_theta[y], t.cos_theta[y]);
         for x in x0..x1 {
             let idx = y * w + x;
             let o = self.own.pixel_owner[idx];
-            let d = Vec3::new(sin_phi[x - x0] * st, ct, -cos_phi[x - x0] * st);
-            let d = if identity { d } else { rot.apply(d) };
-            let new = self.judge(d, o);
+            let d = t.direction_in_row(x, st, ct);
+            let new = self.judge(if identity { d } else { rot.apply(d) }, o);
             if new != o {
                 self.own.pixel_owner[idx] = new;
-                self.record(tr, o, new, d, sr, row[x]);
+                changes.push((y as u32, x as u32, o, new));
             }
         }
+    }
+
+    /// [`Traversal::judge_run_into`] for the pixels `[x0, x1)` of row `y` that k does not
+    /// own: the columns lie well inside k's new cell, where k's pixels stay k's.
+    #[inline]
+    fn judge_others_into(&mut self, y: usize, x0: usize, x1: usize, changes: &mut Vec<Change>) {
+        let w = self.field.map().width();
+        for x in x0..x1 {
+            if self.own.pixel_owner[y * w + x] != self.k {
+                self.judge_run_into(y, x, x + 1, changes);
+            }
+        }
+    }
+
+    /// Sums the hand-overs `changes` into the sites' moments, in their order.
+    fn record_all(&mut self, changes: &[Change]) {
+        let field = self.field;
+        let map = field.map();
+        let (w, rot) = (map.width(), &map.world_from_env);
+        let tables = field.latlong_tables().expect("a flat ownership is lat-long");
+        let identity = rot.is_identity();
+        let mut tr = Transfers::default();
+        for &(y, xw, from, to) in changes {
+            let (y, xw) = (y as usize, xw as usize);
+            let d = tables.direction(xw, y);
+            self.record(&mut tr, from, to, if identity { d } else { rot.apply(d) }, tables.row_sr[y], map.image.data[y * w + xw]);
+        }
+        self.flush(&mut tr);
+    }
+}
+
+/// A pixel a flat move hands over: row, wrapped column, old and new owner. The three flat
+/// scans collect these and sum them in one order — rows ascending, columns ascending from 0 —
+/// so that the sites' sums do not depend on which scan a move took.
+type Change = (u32, u32, u32, u32);
+
+/// Orders one row's hand-overs by column, as a scan of the row from column 0 meets them.
+#[inline]
+fn sort_row(changes: &mut [Change]) {
+    if !changes.is_sorted_by_key(|c| c.1) {
+        changes.sort_unstable_by_key(|c| c.1);
     }
 }
 

@@ -33,9 +33,10 @@
 //! do not depend on which scan a move took. The tests compare every walked move of two real
 //! builds with a full scan (`VERIFY_WALKS`) and 600 walked Lloyd steps with brute force.
 
-use super::{Transfers, Traversal};
+use super::{sort_row, Change, Traversal};
 use crate::build::cap_rows::{wrapped_runs, Columns, PolarCap};
 use crate::build::cell::Cap;
+use crate::build::latlong_tables::LatLongTables;
 use crate::sphere::{Vec3, WorldFromEnv};
 
 /// Slack on `cos θ` of the latitude ranges below: far above the rounding of the vertices, far
@@ -146,24 +147,12 @@ impl NewRegionRows {
 #[cfg(test)]
 pub(crate) static VERIFY_WALKS: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
-/// A pixel the move hands over: row, wrapped column, old and new owner.
-pub(super) type Change = (u32, u32, u32, u32);
-
-/// Orders one row's hand-overs by column, as a scan of the row from column 0 meets them.
-#[inline]
-pub(super) fn sort_row(changes: &mut [Change]) {
-    if !changes.is_sorted_by_key(|c| c.1) {
-        changes.sort_unstable_by_key(|c| c.1);
-    }
-}
-
 /// One row of a walk: where its pixels are and how to find their directions.
 struct Row<'r> {
     y: usize,
     /// Width of the map.
     w: usize,
-    sin_phi: &'r [f64],
-    cos_phi: &'r [f64],
+    tables: &'r LatLongTables,
     st: f64,
     ct: f64,
     rot: Option<&'r WorldFromEnv>,
@@ -180,7 +169,7 @@ impl Row<'_> {
     /// World-frame direction of the centre of wrapped column `xw`.
     #[inline]
     fn direction(&self, xw: usize) -> Vec3 {
-        let d = Vec3::new(self.sin_phi[xw] * self.st, self.ct, -self.cos_phi[xw] * self.st);
+        let d = self.tables.direction_in_row(xw, self.st, self.ct);
         match self.rot {
             Some(r) => r.apply(d),
             None => d,
@@ -225,7 +214,7 @@ impl Traversal<'_, '_, '_> {
         let rot = &map.world_from_env;
         let pc = PolarCap::new(rot.apply_inverse(cap.0), cap.1);
         let k = self.k;
-        let mut changes = std::mem::take(&mut self.own.walk_changes);
+        let mut changes = std::mem::take(&mut self.own.flat_changes);
         changes.clear();
         let mut rescan = false;
         for y in pc.rows(tables) {
@@ -260,7 +249,7 @@ impl Traversal<'_, '_, '_> {
                     continue;
                 }
             };
-            let row = Row { y, w, sin_phi: &tables.sin_phi, cos_phi: &tables.cos_phi, st: tables.sin_theta[y], ct, rot: (!rot.is_identity()).then_some(rot) };
+            let row = Row { y, w, tables, st: tables.sin_theta[y], ct, rot: (!rot.is_identity()).then_some(rot) };
             let start = changes.len();
             // The left end: k keeps `first` and gains leftwards, or loses it and rightwards
             // until a pixel it keeps.
@@ -295,33 +284,18 @@ impl Traversal<'_, '_, '_> {
         if rescan {
             self.own.walk_stats.1 += 1;
             self.undo(&mut changes, 0);
+            self.own.flat_changes = changes;
             self.scan(Some(cap));
-        } else {
-            self.record_all(&changes);
-            #[cfg(test)]
-            if VERIFY_WALKS.load(std::sync::atomic::Ordering::Relaxed) {
-                let before = self.own.moments.clone();
-                self.scan(Some(cap));
-                assert!(before == self.own.moments, "a walked move of site {k} left pixels that a scan of its cap hands over");
-            }
+            return;
         }
-        self.own.walk_changes = changes;
-    }
-
-    /// Sums the hand-overs `changes` into the sites' moments, in their order.
-    pub(super) fn record_all(&mut self, changes: &[Change]) {
-        let field = self.field;
-        let map = field.map();
-        let (w, rot) = (map.width(), &map.world_from_env);
-        let tables = field.latlong_tables().expect("a flat ownership is lat-long");
-        let identity = rot.is_identity();
-        let mut tr = Transfers::default();
-        for &(y, xw, from, to) in changes {
-            let (y, xw) = (y as usize, xw as usize);
-            let d = tables.direction(xw, y);
-            self.record(&mut tr, from, to, if identity { d } else { rot.apply(d) }, tables.row_sr[y], map.image.data[y * w + xw]);
+        self.record_all(&changes);
+        self.own.flat_changes = changes;
+        #[cfg(test)]
+        if VERIFY_WALKS.load(std::sync::atomic::Ordering::Relaxed) {
+            let before = self.own.moments.clone();
+            self.scan(Some(cap));
+            assert!(before == self.own.moments, "a walked move of site {k} left pixels that a scan of its cap hands over");
         }
-        self.flush(&mut tr);
     }
 
     /// Gives the pixels of `changes[start..]` back to their old owners and drops them.
@@ -368,24 +342,9 @@ impl Traversal<'_, '_, '_> {
 
     /// Judges every pixel of the unwrapped columns `f..=l` of row `y` as a full scan does,
     /// noting the changes in `changes` (columns ascending).
-    pub(super) fn judge_into(&mut self, y: usize, f: i64, l: i64, changes: &mut Vec<Change>) {
-        let field = self.field;
-        let map = field.map();
-        let w = map.width();
-        let t = field.latlong_tables().expect("a flat ownership is lat-long");
-        let (rot, identity) = (&map.world_from_env, map.world_from_env.is_identity());
-        let (st, ct) = (t.sin_theta[y], t.cos_theta[y]);
-        for (x0, x1) in wrapped_runs(f, l, w) {
-            for x in x0..x1 {
-                let idx = y * w + x;
-                let o = self.own.pixel_owner[idx];
-                let d = t.direction_in_row(x, st, ct);
-                let new = self.judge(if identity { d } else { rot.apply(d) }, o);
-                if new != o {
-                    self.own.pixel_owner[idx] = new;
-                    changes.push((y as u32, x as u32, o, new));
-                }
-            }
+    fn judge_into(&mut self, y: usize, f: i64, l: i64, changes: &mut Vec<Change>) {
+        for (x0, x1) in wrapped_runs(f, l, self.field.map().width()) {
+            self.judge_run_into(y, x0, x1, changes);
         }
     }
 }
