@@ -286,6 +286,14 @@ impl Growth<'_> {
         let n = sites.len();
         let mut r = Relaxer::new(field, sites, self.p.n);
         let mut own = Ownership::from_sites(field, &r.sites);
+        // Flat from the start when the insertions to follow would flatten it anyway
+        // (`Growth::grow`): at N = 3000 on a 1024×512 map the refinement of the 512
+        // directions carried over from the 512×256 halving is 6 400 moves of cells of about
+        // 1 000 pixels, which the walk takes cheaper than the pyramid (st_fagans_interior:
+        // 123 → 93 ms, the same moves).
+        if Ownership::flat_pays(field, n) {
+            own.flatten(field);
+        }
         let all: Vec<u32> = (0..n as u32).collect();
         r.update_owned(&own, &all);
         let theta_n = self.tolerance(field, self.p.schedule.threshold_at(self.theta, n, self.p.n));
