@@ -182,20 +182,32 @@ impl Row<'_> {
 /// one run.
 #[inline]
 fn run_of(owners: &[u32], k: u32, f: i64, l: i64) -> Result<Option<(i64, i64)>, ()> {
-    let w = owners.len() as i64;
+    let w = owners.len();
     // The window as one or two slices, in order.
-    let start = f.rem_euclid(w) as usize;
+    let start = f.rem_euclid(w as i64) as usize;
     let len = (l - f + 1) as usize;
-    let (a, b) = if start + len <= owners.len() { (&owners[start..start + len], &owners[..0]) } else { (&owners[start..], &owners[..start + len - owners.len()]) };
-    let at = |i: usize| if i < a.len() { a[i] } else { b[i - a.len()] };
-    let Some(first) = a.iter().position(|&o| o == k).or_else(|| b.iter().position(|&o| o == k).map(|p| p + a.len())) else {
-        return Ok(None);
+    let (a, b) = if start + len <= w { (&owners[start..start + len], &owners[..0]) } else { (&owners[start..], &owners[..start + len - w]) };
+    // k's first pixel, the end of the run it starts, and no pixel of k after that end.
+    let (first, run_end) = match a.iter().position(|&o| o == k) {
+        Some(p) => {
+            let n = a[p..].iter().position(|&o| o != k);
+            match n {
+                Some(n) => (p, p + n),
+                // The run reaches the end of `a` and continues into `b`.
+                None => (p, a.len() + b.iter().position(|&o| o != k).unwrap_or(b.len())),
+            }
+        }
+        None => match b.iter().position(|&o| o == k) {
+            Some(p) => (a.len() + p, a.len() + p + b[p..].iter().position(|&o| o != k).unwrap_or(b.len() - p)),
+            None => return Ok(None),
+        },
     };
-    let last = b.iter().rposition(|&o| o == k).map(|p| p + a.len()).or_else(|| a.iter().rposition(|&o| o == k)).expect("a first has a last");
-    if (first..=last).all(|i| at(i) == k) {
-        Ok(Some((f + first as i64, f + last as i64)))
-    } else {
+    let rest_a = if run_end < a.len() { &a[run_end..] } else { &a[..0] };
+    let rest_b = &b[run_end.saturating_sub(a.len()).min(b.len())..];
+    if rest_a.contains(&k) || rest_b.contains(&k) {
         Err(())
+    } else {
+        Ok(Some((f + first as i64, f + run_end as i64 - 1)))
     }
 }
 
@@ -346,5 +358,51 @@ impl Traversal<'_, '_, '_> {
         for (x0, x1) in wrapped_runs(f, l, self.field.map().width()) {
             self.judge_run_into(y, x0, x1, changes);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::run_of;
+
+    /// `run_of` by its definition: the unwrapped columns of `k` in the window, checked for
+    /// being consecutive.
+    fn brute(owners: &[u32], k: u32, f: i64, l: i64) -> Result<Option<(i64, i64)>, ()> {
+        let w = owners.len() as i64;
+        let hits: Vec<i64> = (f..=l).filter(|&x| owners[x.rem_euclid(w) as usize] == k).collect();
+        match (hits.first(), hits.last()) {
+            (None, _) | (_, None) => Ok(None),
+            (Some(&a), Some(&b)) if b - a + 1 == hits.len() as i64 => Ok(Some((a, b))),
+            _ => Err(()),
+        }
+    }
+
+    #[test]
+    fn finds_the_run_in_every_window_as_its_definition() {
+        // Rows of 12 pixels, owners 0..3, so that runs, broken runs and runs across the seam
+        // all occur; windows of every start (negative and past the row: unwrapped) and length.
+        let mut state = 99u64;
+        let mut checked = [0usize; 3];
+        for _ in 0..300 {
+            let row: Vec<u32> = (0..12)
+                .map(|_| {
+                    state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    ((state >> 33) % 3) as u32
+                })
+                .collect();
+            for f in -12..24i64 {
+                for len in 1..=12i64 {
+                    let l = f + len - 1;
+                    let want = brute(&row, 1, f, l);
+                    assert_eq!(run_of(&row, 1, f, l), want, "row {row:?}, window {f}..={l}");
+                    checked[match want {
+                        Ok(None) => 0,
+                        Ok(Some(_)) => 1,
+                        Err(()) => 2,
+                    }] += 1;
+                }
+            }
+        }
+        assert!(checked.iter().all(|&c| c > 1000), "every outcome exercised: {checked:?}");
     }
 }
