@@ -45,6 +45,7 @@
 use super::cell::Cell;
 use super::ownership::{Ownership, Sums};
 use super::lloyd::uniform_sphere;
+use super::max_tree::MaxTree;
 use super::output::{assemble, make_rule, rule_stats};
 use super::pyramid::PixelField;
 use super::relax::{centroid, Relaxer};
@@ -126,33 +127,93 @@ fn pick(r: &Relaxer, norm: super::Norm) -> Option<usize> {
 /// as unsplittable until its pixels change, and the next heaviest is tried. On return the
 /// picked cell of `r.cells` is exact — on `fine`, the map itself, when `r` steers on a
 /// halving of it, so that its heaviest pixel and second moments, which decide whether and
-/// where it is split, are those of the map and not of 2×2 blocks.
-fn pick_owned(r: &mut Relaxer, own: &mut Ownership, norm: super::Norm, unsplittable_at: &mut [Option<u64>], fine: Option<&PixelField>) -> Option<usize> {
-    let exact = |r: &mut Relaxer, own: &mut Ownership, i: usize| match fine {
-        Some(f) => r.cells[i] = r.cell_on(f, i),
-        None => {
-            r.make_full(i);
-            // The fresh sums replace the running ones (same pixels; no accumulated rounding).
-            own.moments[i] = Sums::of(&r.cells[i].m);
+/// where it is split, are those of the map and not of 2×2 blocks. `leaders` must be up to
+/// date on entry and is on return.
+fn pick_owned(r: &mut Relaxer, own: &mut Ownership, leaders: &mut Leaders, unsplittable_at: &mut [Option<u64>], fine: Option<&PixelField>) -> Option<usize> {
+    let exact = |r: &mut Relaxer, own: &mut Ownership, leaders: &mut Leaders, unsplittable_at: &[Option<u64>], i: usize| {
+        match fine {
+            Some(f) => r.cells[i] = r.cell_on(f, i),
+            None => {
+                r.make_full(i);
+                // The fresh sums replace the running ones (same pixels; no accumulated rounding).
+                own.moments[i] = Sums::of(&r.cells[i].m);
+            }
         }
+        leaders.refresh(r, own, unsplittable_at, i);
     };
-    // Each weight once (not twice per comparison), kept equal to `norm.of` of the current sums.
-    let mut weight: Vec<f64> = own.moments.iter().map(|m| norm.of(m.energy_rgb)).collect();
-    // Heavier first; among equal weights the lower index, as in `pick`.
-    let heavier = |weight: &[f64], a: usize, b: usize| weight[a].total_cmp(&weight[b]).then(b.cmp(&a));
-    loop {
-        let best = (0..r.len()).filter(|&i| unsplittable_at[i] != Some(own.version[i])).max_by(|&a, &b| heavier(&weight, a, b));
-        let Some(i) = best else { break };
-        exact(r, own, i);
-        weight[i] = norm.of(own.moments[i].energy_rgb);
+    // Heavier first; among equal weights the lower index, as in `pick` (and `MaxTree`).
+    while let Some((i, _)) = leaders.pickable.max().filter(|&(_, w)| w > f64::NEG_INFINITY) {
+        exact(r, own, leaders, unsplittable_at, i);
         if splittable(&r.cells[i]) {
             return Some(i);
         }
         unsplittable_at[i] = Some(own.version[i]);
+        leaders.pickable.set(i, f64::NEG_INFINITY);
     }
-    let i = (0..r.len()).filter(|&i| own.moments[i].lit_pixels >= 2).max_by(|&a, &b| heavier(&weight, a, b))?;
-    exact(r, own, i);
+    let weight = |i: usize| leaders.weight.key(i);
+    let i = (0..r.len()).filter(|&i| own.moments[i].lit_pixels >= 2).max_by(|&a, &b| weight(a).total_cmp(&weight(b)).then(b.cmp(&a)))?;
+    exact(r, own, leaders, unsplittable_at, i);
     Some(i)
+}
+
+/// The heaviest light, the heaviest one that may be split and the largest decentration of an
+/// owned rule, kept up to date from [`Relaxer::owned_log`]: O(log n) for each cell an
+/// insertion changes, where scanning every cell after every insertion made the build O(N²)
+/// (at N = 3000 on a 1024×512 map those scans were 4% of the instructions).
+struct Leaders {
+    norm: super::Norm,
+    /// ‖B_i‖ of every cell by its running sums, as [`pick`] weighs them.
+    weight: MaxTree,
+    /// The same, but −∞ for a cell found unsplittable at its current version.
+    pickable: MaxTree,
+    decentration: MaxTree,
+}
+
+impl Leaders {
+    fn new(r: &Relaxer, own: &Ownership, norm: super::Norm, unsplittable_at: &[Option<u64>]) -> Self {
+        let weight: Vec<f64> = own.moments.iter().map(|m| norm.of(m.energy_rgb)).collect();
+        let pickable = weight.iter().enumerate().map(|(i, &w)| if unsplittable_at[i] == Some(own.version[i]) { f64::NEG_INFINITY } else { w }).collect();
+        Leaders { norm, weight: MaxTree::new(weight), pickable: MaxTree::new(pickable), decentration: MaxTree::new(r.decentration.clone()) }
+    }
+
+    /// Takes in the cells named by `r.owned_log` (which it empties) and any new ones.
+    fn update(&mut self, r: &mut Relaxer, own: &Ownership, unsplittable_at: &[Option<u64>]) {
+        let mut log = r.owned_log.take().expect("the owned log is kept while leaders are");
+        for i in self.weight.len()..r.len() {
+            let w = self.norm.of(own.moments[i].energy_rgb);
+            self.weight.push(w);
+            self.pickable.push(w);
+            self.decentration.push(0.0);
+            self.refresh(r, own, unsplittable_at, i);
+        }
+        for &c in &log {
+            self.refresh(r, own, unsplittable_at, c as usize);
+        }
+        log.clear();
+        r.owned_log = Some(log);
+        // The scans they replace, in builds with debug assertions (the tests).
+        #[cfg(debug_assertions)]
+        {
+            let weight: Vec<f64> = own.moments.iter().map(|m| self.norm.of(m.energy_rgb)).collect();
+            let pickable = (0..r.len()).filter(|&i| unsplittable_at[i] != Some(own.version[i])).max_by(|&a, &b| weight[a].total_cmp(&weight[b]).then(b.cmp(&a)));
+            assert_eq!(self.pickable.max().filter(|&(_, w)| w > f64::NEG_INFINITY).map(|(i, _)| i), pickable, "the splittable heaviest cell");
+            assert_eq!(self.maxima(), (weight.iter().copied().fold(0.0, f64::max), r.max_decentration()), "the largest weight and decentration");
+        }
+    }
+
+    fn refresh(&mut self, r: &Relaxer, own: &Ownership, unsplittable_at: &[Option<u64>], i: usize) {
+        let w = self.norm.of(own.moments[i].energy_rgb);
+        self.weight.set(i, w);
+        self.pickable.set(i, if unsplittable_at[i] == Some(own.version[i]) { f64::NEG_INFINITY } else { w });
+        self.decentration.set(i, r.decentration[i]);
+    }
+
+    /// The largest weight and decentration (0 without cells), as [`Growth::max_weight`] and
+    /// [`Relaxer::max_decentration`] give them.
+    fn maxima(&self) -> (f64, f64) {
+        let of = |t: &MaxTree| t.max().map_or(0.0, |(_, v)| v.max(0.0));
+        (of(&self.weight), of(&self.decentration))
+    }
 }
 
 /// What the insertions of every steering level share: parameters, counters, history.
@@ -194,16 +255,22 @@ impl Growth<'_> {
 
     fn push_history(&mut self, r: &Relaxer, own: &Option<Ownership>, iteration: usize) -> f64 {
         let mw = self.max_weight(r, own);
+        self.record(r.len(), iteration, mw, r.max_decentration());
+        mw
+    }
+
+    /// A row of the history: `n` directions after `iteration` rounds, their largest weight and
+    /// decentration (radians).
+    fn record(&mut self, n: usize, iteration: usize, mw: f64, max_decentration: f64) {
         self.history.push(HistoryRow {
-            n: r.len(),
+            n,
             iteration,
             max_weight: mw,
-            max_decentration_deg: r.max_decentration().to_degrees(),
+            max_decentration_deg: max_decentration.to_degrees(),
             composite_max_weight: None,
             composite_max_decentration_deg: None,
             steering_level: self.level,
         });
-        mw
     }
 
     /// Inserts directions (each next to the heaviest light, then relaxed locally) until `r`
@@ -211,14 +278,18 @@ impl Growth<'_> {
     fn grow(&mut self, r: &mut Relaxer, own: &mut Option<Ownership>, unsplittable_at: &mut Vec<Option<u64>>, until: usize) {
         let field = r.field;
         let mut changed = Vec::new();
+        let mut leaders = own.as_ref().map(|o| {
+            r.owned_log = Some(Vec::new());
+            Leaders::new(r, o, self.norm, unsplittable_at)
+        });
         while r.len() < until {
             if let Some(o) = own.as_mut().filter(|o| !o.is_flat() && Ownership::flat_pays(field, r.len())) {
                 o.flatten(field);
             }
-            let picked = match own {
+            let picked = match (own.as_mut(), leaders.as_mut()) {
                 // Complete on the map itself (`fine`) when steering on a halving.
-                Some(o) => pick_owned(r, o, self.norm, unsplittable_at, self.fine),
-                None => pick(r, self.norm).inspect(|&i| r.make_full(i)),
+                (Some(o), Some(l)) => pick_owned(r, o, l, unsplittable_at, self.fine),
+                _ => pick(r, self.norm).inspect(|&i| r.make_full(i)),
             };
             let Some(i) = picked else { break };
             if !splittable(&r.cells[i]) {
@@ -244,11 +315,20 @@ impl Growth<'_> {
             };
             r.over_relaxation = 1.0;
             self.local_rounds += rounds;
-            let mw = self.push_history(r, own, rounds);
+            let mw = match (own.as_ref(), leaders.as_mut()) {
+                (Some(o), Some(l)) => {
+                    l.update(r, o, unsplittable_at);
+                    let (mw, md) = l.maxima();
+                    self.record(r.len(), rounds, mw, md);
+                    mw
+                }
+                _ => self.push_history(r, own, rounds),
+            };
             if let Some(f) = self.progress {
                 f(Progress { n: r.len(), target: self.p.n, max_weight: mw });
             }
         }
+        r.owned_log = None;
     }
 
     /// A relaxer on `field` for `sites` (exact pixel ownership when `owned`, coarse cells when

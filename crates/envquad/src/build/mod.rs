@@ -22,6 +22,7 @@ pub mod incremental;
 pub mod interleaved;
 mod latlong_tables;
 pub mod lloyd;
+mod max_tree;
 pub mod median_cut;
 pub mod norm;
 mod output;

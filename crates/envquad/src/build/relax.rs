@@ -35,6 +35,10 @@ pub(crate) struct Relaxer<'f, 'm> {
     planes_buf: Vec<u32>,
     /// The polygons of a move's old and new cell (see [`Move::Moved`]).
     poly_bufs: (PolygonEdges, PolygonEdges),
+    /// Sites whose owned cell — its sums or its decentration — changed, appended by
+    /// [`Relaxer::move_owned`] and [`Relaxer::insert_owned`] when set (`Some`): what the
+    /// incremental scheme's `Leaders` must look at again. Repeats are not removed.
+    pub owned_log: Option<Vec<u32>>,
 }
 
 /// The mass centroid of a cell (§3: "the average of these closest points"), or `None` for a
@@ -52,7 +56,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         let n = sites.len();
         let grid = SiteGrid::new(&sites);
         let rho0 = initial_rho(n.max(1));
-        Relaxer { field, sites, cells: vec![Cell::default(); n], decentration: vec![0.0; n], rho_hint: vec![rho0; n], grid, expected, cell_evals: 0, over_relaxation: 1.0, coarse: false, planes_buf: Vec::new(), poly_bufs: Default::default() }
+        Relaxer { field, sites, cells: vec![Cell::default(); n], decentration: vec![0.0; n], rho_hint: vec![rho0; n], grid, expected, cell_evals: 0, over_relaxation: 1.0, coarse: false, planes_buf: Vec::new(), poly_bufs: Default::default(), owned_log: None }
     }
 
     pub fn len(&self) -> usize {
@@ -337,6 +341,10 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         self.poly_bufs = (old_poly, new_poly);
         self.update_owned(own, changed);
         self.decentration[i] = self.owned_decentration(own, i);
+        if let Some(log) = &mut self.owned_log {
+            log.push(i as u32);
+            log.extend_from_slice(changed);
+        }
     }
 
     /// A cap holding site `i`'s cell: the cap of its polygon among `planes` alone (a region
@@ -371,6 +379,10 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         self.planes_buf = planes;
         self.update_owned(own, changed);
         self.decentration[j] = self.owned_decentration(own, j);
+        if let Some(log) = &mut self.owned_log {
+            log.push(j as u32);
+            log.extend_from_slice(changed);
+        }
         j
     }
 
