@@ -186,6 +186,9 @@ impl Leaders {
             self.decentration.push(0.0);
             self.refresh(r, own, unsplittable_at, i);
         }
+        // A cell is named once per move that changes it: a dozen times an insertion.
+        log.sort_unstable();
+        log.dedup();
         for &c in &log {
             self.refresh(r, own, unsplittable_at, c as usize);
         }

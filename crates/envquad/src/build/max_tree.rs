@@ -52,6 +52,9 @@ impl MaxTree {
     }
 
     pub fn set(&mut self, i: usize, key: f64) {
+        if self.keys[i].to_bits() == key.to_bits() && self.win[self.leaves + i] == i as u32 {
+            return;
+        }
         self.keys[i] = key;
         let mut node = self.leaves + i;
         self.win[node] = i as u32;
