@@ -373,7 +373,9 @@ impl Growth<'_> {
         // (`Growth::grow`): at N = 3000 on a 1024×512 map the refinement of the 512
         // directions carried over from the 512×256 halving is 6 400 moves of cells of about
         // 1 000 pixels, which the walk takes cheaper than the pyramid (st_fagans_interior:
-        // 123 → 93 ms, the same moves).
+        // 123 → 93 ms, the same moves). Also on a level that only refines (N = 256 passes
+        // through 512×256 with 128 directions): −1.1…−3.4% instructions at N = 256 on four
+        // shared maps, +2.2% on studio_small_03, whose dark cells are several times the mean.
         if Ownership::flat_pays(field, n) {
             own.flatten(field);
         }
