@@ -188,22 +188,17 @@ fn run_of(owners: &[u32], k: u32, f: i64, l: i64) -> Result<Option<(i64, i64)>, 
     let len = (l - f + 1) as usize;
     let (a, b) = if start + len <= w { (&owners[start..start + len], &owners[..0]) } else { (&owners[start..], &owners[..start + len - w]) };
     // k's first pixel, the end of the run it starts, and no pixel of k after that end.
-    let (first, run_end) = match a.iter().position(|&o| o == k) {
-        Some(p) => {
-            let n = a[p..].iter().position(|&o| o != k);
-            match n {
-                Some(n) => (p, p + n),
-                // The run reaches the end of `a` and continues into `b`.
-                None => (p, a.len() + b.iter().position(|&o| o != k).unwrap_or(b.len())),
-            }
-        }
-        None => match b.iter().position(|&o| o == k) {
-            Some(p) => (a.len() + p, a.len() + p + b[p..].iter().position(|&o| o != k).unwrap_or(b.len() - p)),
-            None => return Ok(None),
-        },
+    let end_in = |s: &[u32], p: usize| p + s[p..].iter().position(|&o| o != k).unwrap_or(s.len() - p);
+    let (first, run_end) = if let Some(p) = a.iter().position(|&o| o == k) {
+        let e = end_in(a, p);
+        // A run reaching the end of `a` continues into `b`.
+        (p, if e == a.len() { a.len() + end_in(b, 0) } else { e })
+    } else if let Some(p) = b.iter().position(|&o| o == k) {
+        (a.len() + p, a.len() + end_in(b, p))
+    } else {
+        return Ok(None);
     };
-    let rest_a = if run_end < a.len() { &a[run_end..] } else { &a[..0] };
-    let rest_b = &b[run_end.saturating_sub(a.len()).min(b.len())..];
+    let (rest_a, rest_b) = (&a[run_end.min(a.len())..], &b[run_end.saturating_sub(a.len())..]);
     if rest_a.contains(&k) || rest_b.contains(&k) {
         Err(())
     } else {
