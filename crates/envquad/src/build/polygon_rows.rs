@@ -26,13 +26,16 @@ const MARGIN: f64 = 1e-10;
 const SLACK_RAD: f64 = 1e-7;
 
 /// `acos(x)` for `x ∈ [−1, 1]` to within 2.2e-8 rad (Abramowitz & Stegun 4.4.46): a square
-/// root and seven multiply-adds, several times cheaper than the library's correctly rounded
-/// `acos` — the scan calls it for every plane and row.
+/// root and a polynomial of degree 7, several times cheaper than the library's correctly
+/// rounded `acos` — the scans call it for every plane and row. The polynomial is evaluated in
+/// Estrin's scheme (pairs of terms, then powers t², t⁴), whose products do not wait on each
+/// other as Horner's do: the caps' per-row columns were 7% of a build at N = 3000.
 #[inline]
 pub(crate) fn acos_approx(x: f64) -> f64 {
     let t = x.abs().min(1.0);
-    let p = ((((((-0.001_262_491_1 * t + 0.006_670_090_1) * t - 0.017_088_125_6) * t + 0.030_891_881_0) * t - 0.050_174_304_6) * t + 0.088_978_987_4) * t - 0.214_598_801_6) * t
-        + 1.570_796_305_0;
+    let (t2, c) = (t * t, [1.570_796_305_0, -0.214_598_801_6, 0.088_978_987_4, -0.050_174_304_6, 0.030_891_881_0, -0.017_088_125_6, 0.006_670_090_1, -0.001_262_491_1]);
+    let t4 = t2 * t2;
+    let p = (c[0] + c[1] * t) + t2 * (c[2] + c[3] * t) + t4 * ((c[4] + c[5] * t) + t2 * (c[6] + c[7] * t));
     let a = (1.0 - t).sqrt() * p;
     if x < 0.0 {
         PI - a
