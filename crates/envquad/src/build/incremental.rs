@@ -171,20 +171,26 @@ struct Leaders {
 
 impl Leaders {
     fn new(r: &Relaxer, own: &Ownership, norm: super::Norm, unsplittable_at: &[Option<u64>]) -> Self {
-        let weight: Vec<f64> = own.moments.iter().map(|m| norm.of(m.energy_rgb)).collect();
-        let pickable = weight.iter().enumerate().map(|(i, &w)| if unsplittable_at[i] == Some(own.version[i]) { f64::NEG_INFINITY } else { w }).collect();
-        Leaders { norm, weight: MaxTree::new(weight), pickable: MaxTree::new(pickable), decentration: MaxTree::new(r.decentration.clone()) }
+        let keys: Vec<[f64; 3]> = (0..r.len()).map(|i| Self::keys(norm, r, own, unsplittable_at, i)).collect();
+        let tree = |k: usize| MaxTree::new(keys.iter().map(|c| c[k]).collect());
+        Leaders { norm, weight: tree(0), pickable: tree(1), decentration: tree(2) }
+    }
+
+    /// Cell `i`'s keys in the three trees: its weight, the same or −∞ when it was found
+    /// unsplittable at its current version, its decentration.
+    fn keys(norm: super::Norm, r: &Relaxer, own: &Ownership, unsplittable_at: &[Option<u64>], i: usize) -> [f64; 3] {
+        let w = norm.of(own.moments[i].energy_rgb);
+        [w, if unsplittable_at[i] == Some(own.version[i]) { f64::NEG_INFINITY } else { w }, r.decentration[i]]
     }
 
     /// Takes in the cells named by `r.owned_log` (which it empties) and any new ones.
     fn update(&mut self, r: &mut Relaxer, own: &Ownership, unsplittable_at: &[Option<u64>]) {
         let mut log = r.owned_log.take().expect("the owned log is kept while leaders are");
         for i in self.weight.len()..r.len() {
-            let w = self.norm.of(own.moments[i].energy_rgb);
+            let [w, p, d] = Self::keys(self.norm, r, own, unsplittable_at, i);
             self.weight.push(w);
-            self.pickable.push(w);
-            self.decentration.push(0.0);
-            self.refresh(r, own, unsplittable_at, i);
+            self.pickable.push(p);
+            self.decentration.push(d);
         }
         // A cell is named once per move that changes it: a dozen times an insertion.
         log.sort_unstable();
@@ -205,10 +211,10 @@ impl Leaders {
     }
 
     fn refresh(&mut self, r: &Relaxer, own: &Ownership, unsplittable_at: &[Option<u64>], i: usize) {
-        let w = self.norm.of(own.moments[i].energy_rgb);
+        let [w, p, d] = Self::keys(self.norm, r, own, unsplittable_at, i);
         self.weight.set(i, w);
-        self.pickable.set(i, if unsplittable_at[i] == Some(own.version[i]) { f64::NEG_INFINITY } else { w });
-        self.decentration.set(i, r.decentration[i]);
+        self.pickable.set(i, p);
+        self.decentration.set(i, d);
     }
 
     /// The largest weight and decentration (0 without cells), as [`Growth::max_weight`] and

@@ -9,7 +9,7 @@ use std::cmp::Ordering;
 
 /// Keys `0..len()`; the winner is the largest by [`f64::total_cmp`], the lower index among
 /// equal keys (the order of `Iterator::max_by` with ties broken towards the lower index).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub(crate) struct MaxTree {
     keys: Vec<f64>,
     /// Number of leaves: a power of two, at least `keys.len()`.

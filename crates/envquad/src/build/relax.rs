@@ -339,6 +339,12 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         own.apply(self.field, &self.sites, &mv, changed);
         self.planes_buf = old_planes;
         self.poly_bufs = (old_poly, new_poly);
+        self.settle_owned(own, i, changed);
+    }
+
+    /// After a move or an insertion of site `i` on `own` that changed the sums of `changed`:
+    /// their decentrations and `i`'s, and the log ([`Relaxer::owned_log`]).
+    fn settle_owned(&mut self, own: &Ownership, i: usize, changed: &[u32]) {
         self.update_owned(own, changed);
         self.decentration[i] = self.owned_decentration(own, i);
         if let Some(log) = &mut self.owned_log {
@@ -377,12 +383,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         let mv = Move::Inserted { site: j as u32, planes: &planes, bound: new.bound };
         own.apply(self.field, &self.sites, &mv, changed);
         self.planes_buf = planes;
-        self.update_owned(own, changed);
-        self.decentration[j] = self.owned_decentration(own, j);
-        if let Some(log) = &mut self.owned_log {
-            log.push(j as u32);
-            log.extend_from_slice(changed);
-        }
+        self.settle_owned(own, j, changed);
         j
     }
 
