@@ -2,11 +2,15 @@
 //! relaxed so that every separate rule and the composite rule of all M·N directions meet
 //! the requirements of §2.
 //!
-//! 1. An initial rule by the incremental scheme. 2. M−1 copies with every direction drawn
-//! uniformly in a cone of half-angle α (paper: α = 0.01) around it. 3–6. k times (paper:
-//! k = 4): one Lloyd step on each separate rule (its own Voronoi tessellation), then one on
-//! the composite rule (the tessellation of all M·N directions). 8. The separate weights
-//! `B_{j,i}` and the composite weights `B̃_{j,i}` from the final directions.
+//! The paper's steps, as done here:
+//! 1. An initial rule by the incremental scheme.
+//! 2. M−1 copies with every direction drawn uniformly in a cone of half-angle α (paper:
+//!    α = 0.01) around it.
+//! 3. One Lloyd step on each separate rule (its own Voronoi tessellation) — steps 3 and 4.
+//! 4. One Lloyd step on the composite rule (the tessellation of all M·N directions) — steps
+//!    5 and 6; these two repeated k times (paper: k = 4) — step 7.
+//! 5. The separate weights `B_{j,i}` and the composite weights `B̃_{j,i}` from the final
+//!    directions — step 8.
 
 use super::incremental::relax_incremental;
 use super::output::{assemble, make_rule, rule_stats};

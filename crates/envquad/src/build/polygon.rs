@@ -163,7 +163,8 @@ mod tests {
     #[test]
     fn reach_cos_is_the_cosine_of_the_reach() {
         let s = Vec3::new(0.0, 0.0, 1.0);
-        for r in [1e-6, 1e-4, 0.01, 0.3, 1.0, 1.5, 1.5707, 1.5708, 2.0, 3.0] {
+        let quarter = std::f64::consts::FRAC_PI_2;
+        for r in [1e-6, 1e-4, 0.01, 0.3, 1.0, 1.5, quarter - 1e-4, quarter + 1e-5, 2.0, 3.0] {
             let poly = Polygon { vertices: vec![Vec3::new(f64::sin(r), 0.0, f64::cos(r))], edge_of: vec![None] };
             let a = poly.vertices[0].dot(s);
             let reach = a.acos() + (a - 1e-8).max(-1.0).acos();

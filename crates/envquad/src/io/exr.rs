@@ -117,7 +117,7 @@ fn choose_channels(path: &Path, headers: &[Header]) -> Result<ChannelChoice> {
                 None
             };
             if let Some((rank, c)) = candidate {
-                if best.as_ref().map_or(true, |(r, _)| rank < *r) {
+                if best.as_ref().is_none_or(|(r, _)| rank < *r) {
                     best = Some((rank, c));
                 }
             }

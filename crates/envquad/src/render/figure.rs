@@ -31,6 +31,7 @@ const PAD: usize = 6;
 
 /// Draws `text` with its top-left corner at `(x0, y0)`, each font pixel a `scale × scale`
 /// block; characters outside printable ASCII draw as `?`; clipped to the image.
+#[allow(clippy::too_many_arguments)] // a canvas (3), a position (2), the text and its look (3)
 pub fn draw_text(pixels: &mut [[u8; 3]], width: usize, height: usize, x0: usize, y0: usize, text: &str, scale: usize, color: [u8; 3]) {
     for (line_no, line) in text.split('\n').enumerate() {
         let y_line = y0 + line_no * 10 * scale;

@@ -174,7 +174,8 @@ mod tests {
     #[test]
     fn validation_errors_name_the_problem() {
         let good: Value = serde_json::from_str(&rule_to_json(&sample())).unwrap();
-        let cases: Vec<(Box<dyn Fn(&mut Value)>, &str)> = vec![
+        type Spoil = Box<dyn Fn(&mut Value)>;
+        let cases: Vec<(Spoil, &str)> = vec![
             (Box::new(|v: &mut Value| { v.as_object_mut().unwrap().remove("rules"); }), "missing or non-array field 'rules'"),
             (Box::new(|v: &mut Value| { v["version"] = json!(2); }), "unsupported version 2"),
             (Box::new(|v: &mut Value| { v["format"] = json!("x"); }), "'format' is 'x'"),
