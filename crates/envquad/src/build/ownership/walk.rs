@@ -187,6 +187,17 @@ fn run_of(owners: &[u32], k: u32, f: i64, l: i64) -> Result<Option<(i64, i64)>, 
     let start = f.rem_euclid(w as i64) as usize;
     let len = (l - f + 1) as usize;
     let (a, b) = if start + len <= w { (&owners[start..start + len], &owners[..0]) } else { (&owners[start..], &owners[..start + len - w]) };
+    if len <= 64 {
+        // Most windows (16–63 pixels at N = 3000 on a 1024×512 map): the whole window as one
+        // bit mask, compared without a branch per pixel, then the run from its bits.
+        let m = if b.is_empty() { eq_mask(a, k) } else { eq_mask(a, k) | eq_mask(b, k) << a.len() };
+        if m == 0 {
+            return Ok(None);
+        }
+        let first = m.trailing_zeros();
+        let run_end = first + (!(m >> first)).trailing_zeros();
+        return if run_end < 64 && m >> run_end != 0 { Err(()) } else { Ok(Some((f + first as i64, f + run_end as i64 - 1))) };
+    }
     // k's first pixel, the end of the run it starts, and no pixel of k after that end.
     let end_in = |s: &[u32], p: usize| p + s[p..].iter().position(|&o| o != k).unwrap_or(s.len() - p);
     let (first, run_end) = if let Some(p) = a.iter().position(|&o| o == k) {
@@ -204,6 +215,28 @@ fn run_of(owners: &[u32], k: u32, f: i64, l: i64) -> Result<Option<(i64, i64)>, 
     } else {
         Ok(Some((f + first as i64, f + run_end as i64 - 1)))
     }
+}
+
+/// Bit `i` set where `s[i] == k` (`s.len() ≤ 64`), eight owners at a time so that the
+/// comparisons become vector compares and a move-mask rather than a branch per pixel.
+#[inline]
+fn eq_mask(s: &[u32], k: u32) -> u64 {
+    debug_assert!(s.len() <= 64);
+    let mut m = 0u64;
+    let mut chunks = s.chunks_exact(8);
+    let mut base = 0;
+    for c in &mut chunks {
+        let mut bits = 0u64;
+        for (i, &o) in c.iter().enumerate() {
+            bits |= ((o == k) as u64) << i;
+        }
+        m |= bits << base;
+        base += 8;
+    }
+    for (i, &o) in chunks.remainder().iter().enumerate() {
+        m |= ((o == k) as u64) << (base + i);
+    }
+    m
 }
 
 impl Traversal<'_, '_, '_> {
@@ -399,5 +432,38 @@ mod tests {
             }
         }
         assert!(checked.iter().all(|&c| c > 1000), "every outcome exercised: {checked:?}");
+    }
+
+    /// The same on rows of 150 pixels made of runs 1–40 long, with windows up to the whole
+    /// row: those of at most 64 pixels take the bit-mask path (runs across its 8-pixel chunks
+    /// and across the seam), longer ones the scan.
+    #[test]
+    fn finds_long_runs_in_short_and_long_windows() {
+        let mut state = 7u64;
+        let mut next = |m: u64| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 33) % m
+        };
+        let mut checked = [[0usize; 3]; 2];
+        for _ in 0..60 {
+            let mut row = Vec::new();
+            while row.len() < 150 {
+                let (owner, len) = (next(3) as u32, 1 + next(40) as usize);
+                row.extend(std::iter::repeat_n(owner, len.min(150 - row.len())));
+            }
+            for f in (-150..300i64).step_by(7) {
+                for len in 1..=150i64 {
+                    let l = f + len - 1;
+                    let want = brute(&row, 1, f, l);
+                    assert_eq!(run_of(&row, 1, f, l), want, "row {row:?}, window {f}..={l}");
+                    checked[(len > 64) as usize][match want {
+                        Ok(None) => 0,
+                        Ok(Some(_)) => 1,
+                        Err(()) => 2,
+                    }] += 1;
+                }
+            }
+        }
+        assert!(checked.iter().flatten().all(|&c| c > 500), "every outcome on both paths: {checked:?}");
     }
 }
