@@ -217,8 +217,9 @@ fn run_of(owners: &[u32], k: u32, f: i64, l: i64) -> Result<Option<(i64, i64)>, 
     }
 }
 
-/// Bit `i` set where `s[i] == k` (`s.len() ≤ 64`), eight owners at a time so that the
-/// comparisons become vector compares and a move-mask rather than a branch per pixel.
+/// Bit `i` set where `s[i] == k` (`s.len() ≤ 64`), eight owners at a time and without a
+/// branch per pixel (the compiler turns part of each eight into vector compares; the gain is
+/// the branches the early-exit scans mispredicted, not fewer instructions).
 #[inline]
 fn eq_mask(s: &[u32], k: u32) -> u64 {
     debug_assert!(s.len() <= 64);
