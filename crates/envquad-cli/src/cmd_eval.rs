@@ -71,6 +71,10 @@ pub fn run(mut a: EvalArgs) -> Result<()> {
             100.0 * r.irradiance_max_rel_error
         );
     }
+    for r in e.rules.iter().filter(|r| r.zero_weight_lights > 0) {
+        let k = r.zero_weight_lights;
+        println!("{}: {k} of {} lights {} weight 0 (wasted: empty cells or black pixels only)", r.label, r.n, if k == 1 { "has" } else { "have" });
+    }
     println!("({:.2} s)", e.seconds);
     Ok(())
 }

@@ -294,3 +294,33 @@ fn scaled_schedule_meets_theta_t_with_less_work() {
     let sum: f64 = b.rules.rules[0].lights.iter().map(|l| l.weight_rgb[1]).sum();
     assert!((sum - map.total_rgb()[1]).abs() <= 1e-9 * sum);
 }
+
+#[test]
+fn no_light_is_left_with_an_empty_cell_beside_a_sun() {
+    // Splits beside a sun a few pixels wide can leave a direction in a gap between pixel
+    // centres: an empty cell, weight 0, that Lloyd never moves. Before the final revival
+    // these builds kept 1 (rooitou_park) and 2 (immenstadter_horn, rooitou_park exact) of them.
+    use envquad::build::Steering;
+    for (name, steering) in [("rooitou_park_1k.hdr", Steering::Auto), ("rooitou_park_1k.hdr", Steering::Exact), ("immenstadter_horn_1k.hdr", Steering::Auto)] {
+        let Some(map) = common::load_hdri(name) else { return };
+        let p = BuildParams { n: 128, steering, ..Default::default() };
+        let out = build(&map, &p, None).unwrap();
+        let s = &out.rules.stats;
+        assert!(s["revived_empty_cells"].as_u64().unwrap() >= 1, "{name} {steering:?}: the case this test is for did not arise");
+        assert_eq!(s["empty_cells"], 0, "{name} {steering:?}");
+        assert_eq!(s["converged"], true);
+        let rule = &out.rules.rules[0];
+        let field = PixelField::new(&map, p.norm);
+        let (w, sa) = common::oracle_weights(&field, &dirs(rule));
+        for (i, l) in rule.lights.iter().enumerate() {
+            assert!(sa[i] > 0.0 && w[i][1] > 0.0, "{name} {steering:?}: light {i} has an empty cell");
+            assert!((l.weight_rgb[1] - w[i][1]).abs() <= 1e-5 * w[i][1], "{name}: light {i}: {} against the oracle's {}", l.weight_rgb[1], w[i][1]);
+        }
+        // The revived directions are relaxed like any insertion: every one within θ_T of its
+        // oracle centroid.
+        for (i, c) in oracle_centroids(&field, &dirs(rule)).into_iter().enumerate() {
+            let d = angle_between(rule.lights[i].direction, c.unwrap());
+            assert!(d <= p.threshold_rad() * (1.0 + 1e-6), "{name}: light {i} decentred by {}°", d.to_degrees());
+        }
+    }
+}

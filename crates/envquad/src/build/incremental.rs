@@ -393,6 +393,60 @@ impl Growth<'_> {
     }
 }
 
+/// What [`revive_empty_cells`] did.
+struct Revival {
+    revived: usize,
+    rounds: usize,
+    converged: bool,
+}
+
+/// Gives every cell without mass a light to carry, after the final pass (`r`'s cells exact,
+/// every decentration ≤ θ_T): its direction is reused for a split of the heaviest
+/// splittable cell ([`split_directions`], as an insertion), and the two cells'
+/// neighbourhood is relaxed to θ_T with exact whole-cell steps.
+///
+/// A cell can end empty next to a sun a few pixels wide: the split of a cell holding the
+/// sun and some sky places both directions within a pixel of the sun, and when the
+/// relaxation leaves one of them in a gap between pixel centres that its neighbours
+/// already own, its cell holds no pixel, has no centroid and never moves again — a light of
+/// weight 0 (rooitou_park at N = 128…3000, immenstadter_horn at N = 128…3000,
+/// studio_small_03 at N = 1024 and 3000 left one to three). A parent whose split leaves the
+/// reused direction empty again is not tried twice; when no splittable cell is left the
+/// empty cells stay (the stats' `empty_cells` counts them).
+fn revive_empty_cells(r: &mut Relaxer, norm: super::Norm, theta: f64, max_rounds: usize) -> Revival {
+    let mut out = Revival { revived: 0, rounds: 0, converged: true };
+    let mut tried = vec![false; r.len()];
+    let weight = |r: &Relaxer, i: usize| norm.of(r.cells[i].m.energy_rgb);
+    // Each attempt revives a cell or rules out a parent; the bound only guards against a
+    // relaxation that keeps emptying other cells.
+    for _ in 0..2 * r.len() {
+        let Some(e) = (0..r.len()).find(|&i| r.cells[i].m.mass <= 0.0 && !tried[i]) else { break };
+        // The heaviest splittable cell not tried yet; among equal weights the lower index.
+        let parent = (0..r.len())
+            .filter(|&i| !tried[i] && splittable(&r.cells[i]))
+            .max_by(|&a, &b| weight(r, a).total_cmp(&weight(r, b)).then(b.cmp(&a)));
+        let Some(i) = parent else { break };
+        r.make_full(i);
+        let (old_dir, new_dir) = split_directions(&r.cells[i], r.sites[i]);
+        r.relocate(i, old_dir);
+        r.relocate_near(e, new_dir, i);
+        r.over_relaxation = super::LOCAL_OVER_RELAXATION;
+        let (rounds, converged) = r.relax_local(&[i, e], theta, max_rounds);
+        r.over_relaxation = 1.0;
+        out.rounds += rounds;
+        out.converged &= converged;
+        if r.cells[e].m.mass > 0.0 {
+            out.revived += 1;
+        } else {
+            tried[i] = true;
+        }
+        if !converged {
+            break;
+        }
+    }
+    out
+}
+
 /// Runs the incremental scheme and returns the relaxer holding the final, exact cells.
 pub(crate) fn relax_incremental<'f, 'm>(
     field: &'f PixelField<'m>,
@@ -452,7 +506,9 @@ pub(crate) fn relax_incremental<'f, 'm>(
     let mut unsplittable_at = vec![None; r.len()];
     g.grow(&mut r, &mut own, &mut unsplittable_at, p.n);
     r.coarse = false;
-    let (polish_iters, converged) = r.polish(theta, p.max_iterations);
+    let (polish_iters, mut converged) = r.polish(theta, p.max_iterations);
+    let revival = revive_empty_cells(&mut r, norm, theta, p.max_iterations);
+    converged &= revival.converged;
     let final_max_weight = g.max_weight(&r, &None);
     if let Some(last) = g.history.last_mut() {
         last.max_weight = final_max_weight;
@@ -461,9 +517,10 @@ pub(crate) fn relax_incremental<'f, 'm>(
     }
     let mut stats = serde_json::Map::new();
     stats.insert("local_rounds".into(), json!(g.local_rounds));
-    stats.insert("final_global_iterations".into(), json!(polish_iters));
+    stats.insert("final_global_iterations".into(), json!(polish_iters + revival.rounds));
     stats.insert("converged".into(), json!(converged));
     stats.insert("dominated_splits".into(), json!(g.dominated_splits));
+    stats.insert("revived_empty_cells".into(), json!(revival.revived));
     stats.insert(
         "unsplittable_cells".into(),
         json!(r.cells.iter().filter(|c| !splittable(c)).count()),

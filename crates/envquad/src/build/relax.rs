@@ -157,6 +157,14 @@ impl<'f, 'm> Relaxer<'f, 'm> {
         self.with_candidates(i, bufs, |cand, half_rho, scratch| integrate_cell::<FULL>(field, &self.sites, i as u32, cand, half_rho, coarse, scratch))
     }
 
+    /// Moves site `i` to `to` next to site `parent`, whose candidate radius it takes: for a
+    /// site moved far, as an empty cell's is when it is reused for a split
+    /// (`incremental::revive_empty_cells`).
+    pub fn relocate_near(&mut self, i: usize, to: Vec3, parent: usize) {
+        self.relocate(i, to);
+        self.rho_hint[i] = self.rho_hint[parent];
+    }
+
     /// Recomputes site `i`'s exact cell with every moment: the same cell (the same bits in
     /// every sum a lean one has, see [`integrate_cell`]) plus the radiance-weighted moments
     /// that place a split ([`super::incremental::split_directions`]). A coarse cell already

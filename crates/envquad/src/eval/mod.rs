@@ -58,6 +58,9 @@ pub struct RuleMetrics {
     pub mean_weight: f64,
     /// `max‖B_i‖ / max(Σ‖B_i‖/N, heaviest pixel)`.
     pub max_weight_ratio: f64,
+    /// Lights whose weight is 0 in every channel: wasted (an empty Voronoi cell, or one of
+    /// black pixels only).
+    pub zero_weight_lights: usize,
     /// Largest angle between a direction and the mass centroid of its Voronoi cell, degrees.
     pub max_decentration_deg: Option<f64>,
     /// `max_i ‖B_i − B_i^Voronoi‖ / (Σ‖B_i‖/N)`: 0 when the weights are the Voronoi integrals.
@@ -183,6 +186,7 @@ fn rule_metrics(label: String, rule: &Rule, field: &PixelField, norm: Norm, tota
         max_weight,
         mean_weight,
         max_weight_ratio: max_weight / mean_weight.max(heaviest),
+        zero_weight_lights: rule.lights.iter().filter(|l| l.weight_rgb.iter().all(|&w| w == 0.0)).count(),
         max_decentration_deg: max_dec,
         voronoi_weight_deviation: deviation,
         irradiance_rms_rel_error: if count > 0 { (sq / count as f64).sqrt() } else { 0.0 },
