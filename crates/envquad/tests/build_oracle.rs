@@ -96,3 +96,19 @@ fn coarse_steering_on_a_large_map_still_gives_exact_weights() {
     eprintln!("max weight ratio at N = 96: coarse steering {rc}, exact {re}");
     assert!(rc < 3.0 && rc <= 1.5 * re, "max weight ratio: coarse steering {rc}, exact {re}");
 }
+
+#[test]
+fn interleaved_composite_with_coinciding_sun_lights_matches_oracle() {
+    // Each of the 16 rules relaxes a light onto rooitou_park's sun pixel centre, bit for bit;
+    // in the composite those directions coincide. Ties go to the lower index, as in the
+    // oracle: one of them takes the pixels, the others are empty (they each took all of
+    // them before, Σ B̃ 1.27 × the total).
+    let Some(map) = common::load_hdri("rooitou_park_1k.hdr") else { return };
+    let p = BuildParams { method: Method::Interleaved, n: 64, m: 16, ..Default::default() };
+    let out = build(&map, &p, None).unwrap();
+    let comp = out.rules.composite.as_ref().unwrap();
+    let dirs: Vec<[u64; 3]> = comp.lights.iter().map(|l| l.direction.to_array().map(f64::to_bits)).collect();
+    let distinct: std::collections::HashSet<_> = dirs.iter().collect();
+    assert!(distinct.len() < dirs.len(), "no coinciding directions: the case this test is for did not arise");
+    check_against_oracle(&map, &p);
+}

@@ -55,7 +55,7 @@ impl Scratch {
     /// found one (`poly_radius_cos` set).
     pub fn polygon_edges(&self, shape: Option<&Shape>, out: &mut PolygonEdges) {
         out.clear();
-        if shape.is_none_or(|s| s.poly_radius_cos.is_none()) {
+        if shape.is_none_or(|s| s.poly_radius_cos.is_none() || s.twin_below) {
             return;
         }
         out.extend(self.poly.vertices.iter().zip(&self.poly.edge_of).filter_map(|(&v, e)| e.map(|t| (v, t))));
@@ -79,6 +79,10 @@ pub(crate) struct Shape {
     /// cos of the largest angle between the site and its polygon's vertices (`None` without
     /// a polygon: a cell beyond the hemisphere's square).
     pub poly_radius_cos: Option<f64>,
+    /// The site coincides with a site of lower index, which it binds to alone: every pixel
+    /// ties between the two, ties go to the lower index (the oracle's rule), so the cell is
+    /// empty. Its bisector with that twin has no normal and could not cut a polygon.
+    pub twin_below: bool,
 }
 
 /// The cell of `sites[s]` among `all_candidates` (in any order; nearest first clips fastest)
@@ -98,6 +102,13 @@ pub(crate) fn cell_shape(sites: &[Vec3], s: u32, all_candidates: &[u32], half_rh
     let h = half_rho.unwrap_or(std::f64::consts::FRAC_PI_2 - 1e-3);
     scratch.cand_dirs.clear();
     scratch.cand_dirs.extend(all_candidates.iter().map(|&t| sites[t as usize]));
+    // Coinciding directions: an interleaved rule's composite holds one light of each of its
+    // M rules on the same sun pixel's centre, bit for bit (each rule relaxed it to that
+    // centroid). The lower index takes every pixel; the others are empty.
+    if let Some((&twin, _)) = all_candidates.iter().zip(&scratch.cand_dirs).find(|&(&t, &d)| t < s && d == sd) {
+        scratch.planes.push(twin);
+        return Some(Shape { bound: Some((sd, 1.0, 0.0)), poly_radius_cos: Some(1.0), twin_below: true });
+    }
     let closed = {
         let Scratch { poly, poly_tmp, cand_dirs, .. } = scratch;
         clip_cell(sd, all_candidates, cand_dirs, h, poly, poly_tmp)
@@ -134,7 +145,7 @@ pub(crate) fn cell_shape(sites: &[Vec3], s: u32, all_candidates: &[u32], half_rh
         // Larger than the hemisphere's square: every other site bounds it.
         scratch.planes.extend_from_slice(all_candidates);
     }
-    Some(Shape { bound, poly_radius_cos })
+    Some(Shape { bound, poly_radius_cos, twin_below: false })
 }
 
 /// True unless the cap of `node` certainly misses `cap`: angle(c, bc) > r + R.
@@ -161,7 +172,10 @@ pub(crate) fn integrate_cell<const FULL: bool>(field: &PixelField, sites: &[Vec3
     let (coarse_cos, coarse_mass) = coarse;
     let sd = sites[s as usize];
     let nodes = &field.nodes;
-    let Shape { bound, poly_radius_cos } = cell_shape(sites, s, all_candidates, half_rho, scratch)?;
+    let Shape { bound, poly_radius_cos, twin_below } = cell_shape(sites, s, all_candidates, half_rho, scratch)?;
+    if twin_below {
+        return Some(Cell { m: Moments::default(), radius_cos: 1.0, binding: scratch.planes.clone() });
+    }
     let candidates: &[u32] = &scratch.planes;
     assert!(candidates.len() < u16::MAX as usize, "too many candidate sites");
     scratch.normals.clear();

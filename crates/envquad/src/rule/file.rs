@@ -138,8 +138,12 @@ fn parse_rule(v: &Value, what: &str) -> std::result::Result<Rule, String> {
         let num = |k: &str| -> std::result::Result<f64, String> {
             field(k)?.as_f64().filter(|x| x.is_finite() && *x >= 0.0).ok_or(format!("{at}: '{k}' is not a non-negative number"))
         };
+        // A direction written by envquad is a unit vector to rounding: kept bit for bit, so
+        // that its Voronoi cell, recomputed by `eval`, is the one its weight was integrated
+        // over (pixel centres on a bisector go by the last bit). Others are normalized.
+        let direction = if (direction.length() - 1.0).abs() <= 1e-12 { direction } else { direction.normalized() };
         out.push(Light {
-            direction: direction.normalized(),
+            direction,
             weight_rgb,
             solid_angle_sr: num("solid_angle")?,
             cone_angle_deg: num("cone_angle_deg")?,
@@ -169,6 +173,35 @@ mod tests {
         let s = sample();
         let back = rule_from_json(&rule_to_json(&s)).unwrap();
         assert_eq!(back, s);
+    }
+
+    #[test]
+    fn round_trip_keeps_every_bit() {
+        // Directions that renormalizing would change in the last bit, and numbers whose
+        // shortest form has 17 digits (which serde_json's default parser can miss by an ulp).
+        let mut s = sample();
+        let mut lights = Vec::new();
+        for k in 0..2000 {
+            let a = k as f64 * 0.7853;
+            let d = Vec3::new(a.cos() * 0.6, (0.37 * a).sin(), a.sin() * 0.8).normalized();
+            if d.normalized() != d {
+                let w = 0.09856682882755187 * (1.0 + k as f64 * 1e-3);
+                lights.push(Light { direction: d, weight_rgb: [w, 0.1 + 0.2, 1.0 / 3.0], solid_angle_sr: 0.1 + 0.7, cone_angle_deg: 2.0f64.sqrt() });
+            }
+        }
+        assert!(lights.len() > 50, "too few directions that renormalizing changes: {}", lights.len());
+        s.rules = vec![Rule { lights }];
+        let back = rule_from_json(&rule_to_json(&s)).unwrap();
+        for (a, b) in back.rules[0].lights.iter().zip(&s.rules[0].lights) {
+            assert_eq!(a.direction.to_array().map(f64::to_bits), b.direction.to_array().map(f64::to_bits));
+            assert_eq!(a.weight_rgb.map(f64::to_bits), b.weight_rgb.map(f64::to_bits));
+            assert_eq!((a.solid_angle_sr.to_bits(), a.cone_angle_deg.to_bits()), (b.solid_angle_sr.to_bits(), b.cone_angle_deg.to_bits()));
+        }
+        // A direction off unit length by more than rounding is still normalized.
+        let mut v: Value = serde_json::from_str(&rule_to_json(&sample())).unwrap();
+        v["rules"][0]["lights"][0]["direction"] = json!([0.0, 1.00005, 0.0]);
+        let back = rule_from_json(&v.to_string()).unwrap();
+        assert_eq!(back.rules[0].lights[0].direction, Vec3::Y);
     }
 
     #[test]
