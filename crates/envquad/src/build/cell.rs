@@ -102,13 +102,6 @@ pub(crate) fn cell_shape(sites: &[Vec3], s: u32, all_candidates: &[u32], half_rh
     let h = half_rho.unwrap_or(std::f64::consts::FRAC_PI_2 - 1e-3);
     scratch.cand_dirs.clear();
     scratch.cand_dirs.extend(all_candidates.iter().map(|&t| sites[t as usize]));
-    // Coinciding directions: an interleaved rule's composite holds one light of each of its
-    // M rules on the same sun pixel's centre, bit for bit (each rule relaxed it to that
-    // centroid). The lower index takes every pixel; the others are empty.
-    if let Some((&twin, _)) = all_candidates.iter().zip(&scratch.cand_dirs).find(|&(&t, &d)| t < s && d == sd) {
-        scratch.planes.push(twin);
-        return Some(Shape { bound: Some((sd, 1.0, 0.0)), poly_radius_cos: Some(1.0), twin_below: true });
-    }
     let closed = {
         let Scratch { poly, poly_tmp, cand_dirs, .. } = scratch;
         clip_cell(sd, all_candidates, cand_dirs, h, poly, poly_tmp)
@@ -120,6 +113,9 @@ pub(crate) fn cell_shape(sites: &[Vec3], s: u32, all_candidates: &[u32], half_rh
         for (k, &t) in all_candidates.iter().enumerate() {
             if cand_dirs[k].dot(sd) < skip_below {
                 continue;
+            }
+            if cand_dirs[k] == sd && t < s {
+                return Some(twin_shape(sd, t, planes));
             }
             let edge = poly.edge_of.contains(&Some(t));
             let n = (sd - cand_dirs[k]).normalized();
@@ -142,10 +138,25 @@ pub(crate) fn cell_shape(sites: &[Vec3], s: u32, all_candidates: &[u32], half_rh
     } else if half_rho.is_some() {
         return None;
     } else {
+        if let Some((&t, _)) = all_candidates.iter().zip(&scratch.cand_dirs).find(|&(&t, &d)| t < s && d == sd) {
+            return Some(twin_shape(sd, t, &mut scratch.planes));
+        }
         // Larger than the hemisphere's square: every other site bounds it.
         scratch.planes.extend_from_slice(all_candidates);
     }
     Some(Shape { bound, poly_radius_cos, twin_below: false })
+}
+
+/// The shape of a site equal bit for bit to site `twin` of lower index (an interleaved
+/// rule's composite holds one light of each of its M rules on the same sun pixel's centre,
+/// each relaxed to that centroid): every pixel ties between the two and goes to the lower
+/// index, so the cell is empty. The bisector of two equal directions has no normal and
+/// cuts nothing, so the polygon clipped without it is the twin's; the twin, a candidate
+/// within reach of every polygon around the site, is found among the bounding bisectors.
+fn twin_shape(site: Vec3, twin: u32, planes: &mut Vec<u32>) -> Shape {
+    planes.clear();
+    planes.push(twin);
+    Shape { bound: Some((site, 1.0, 0.0)), poly_radius_cos: Some(1.0), twin_below: true }
 }
 
 /// True unless the cap of `node` certainly misses `cap`: angle(c, bc) > r + R.
