@@ -10,29 +10,25 @@ use crate::error::{Error, Result};
 /// Distinguishes temporary files of concurrent writes from one process.
 static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
 
+/// Symbolic links followed before a chain is taken to be a loop (Linux's own limit).
+const MAX_LINK_DEPTH: usize = 40;
+
 /// Writes a file so that it either appears complete at `path` or not at all.
 ///
-/// `write` receives a buffered writer on a new temporary file in the same directory as
-/// `path`, named `.{file name}.tmp-{process id}-{n}`. When it returns `Ok`, the data is
-/// flushed and synced and the temporary file renamed over `path` (replacing an existing
-/// file, atomically on POSIX file systems). If `write`, the flush or the rename fails, or
-/// `write` panics, the temporary file is removed and `path` is left as it was. Errors
-/// are [`Error::Io`] naming `path`.
+/// `write` receives a buffered writer on a new temporary file in the same directory as the
+/// file to replace, named `.tmp-{process id}-{n}.{file name}` (so it keeps the extension).
+/// When it returns `Ok`, the data is flushed and synced and the temporary file renamed over
+/// that file (replacing an existing one, atomically on POSIX file systems). If `write`, the
+/// flush or the rename fails, or `write` panics, the temporary file is removed and `path` is
+/// left as it was. Errors are [`Error::Io`] naming `path`.
+///
+/// The file replaced is the one [`check_output_path`] resolves: a symbolic link is followed
+/// (the link stays, the file it points to is replaced), and an existing target that is not a
+/// regular file — a directory, FIFO, device or socket — is refused before anything is
+/// written, since renaming over it would silently turn it into a plain file.
 pub fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
-    let file_name = path.file_name().ok_or_else(|| {
-        Error::io(path, std::io::Error::new(std::io::ErrorKind::InvalidInput, "the path does not name a file"))
-    })?;
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
-    let mut temp_name = std::ffi::OsString::from(".");
-    temp_name.push(file_name);
-    temp_name.push(format!(".tmp-{}-{n}", std::process::id()));
-    let temp_path = dir.join(temp_name);
-
-    let file = OpenOptions::new().write(true).create_new(true).open(&temp_path).map_err(|e| Error::io(path, e))?;
+    let target = check_output_path(path)?;
+    let (temp_path, file) = create_temp_beside(path, &target)?;
     let guard = RemoveOnDrop(Some(temp_path));
     let result = (|| -> std::io::Result<()> {
         let mut out = BufWriter::new(file);
@@ -40,7 +36,7 @@ pub fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::
         let file: File = out.into_inner().map_err(|e| e.into_error())?;
         file.sync_all()?;
         drop(file);
-        std::fs::rename(guard.path(), path)
+        std::fs::rename(guard.path(), &target)
     })();
     match result {
         Ok(()) => {
@@ -48,6 +44,169 @@ pub fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::
             Ok(())
         }
         Err(e) => Err(Error::io(path, e)),
+    }
+}
+
+/// Checks, before any work is done, that [`write_atomically`] can write `path`, and returns
+/// the file it would replace: `path` with its symbolic links followed.
+///
+/// Refused, as an [`Error::Io`] naming `path`: a path without a file name, a folder that does
+/// not exist or is not a folder, and an existing target that is not a regular file (a
+/// directory, FIFO, character or block device, socket). A target that does not exist yet is
+/// fine. Commands with several outputs call this for each before writing the first, so a bad
+/// location cannot fail them half-way.
+pub fn check_output_path(path: &Path) -> Result<PathBuf> {
+    let target = resolve_links(path)?;
+    if target.file_name().is_none() {
+        return Err(refusal(path, std::io::ErrorKind::InvalidInput, "the path does not name a file".into()));
+    }
+    let dir = parent_dir(&target);
+    match std::fs::metadata(&dir) {
+        Ok(m) if m.is_dir() => {}
+        Ok(_) => return Err(refusal(path, std::io::ErrorKind::NotADirectory, format!("{} is not a folder", dir.display()))),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Err(refusal(path, std::io::ErrorKind::NotFound, format!("the folder {} does not exist", dir.display())))
+        }
+        Err(e) => return Err(Error::io(path, e)),
+    }
+    match std::fs::symlink_metadata(&target) {
+        Ok(m) if m.is_file() => Ok(target),
+        Ok(m) => {
+            let via = if target != path { format!(" (the link leads to {})", target.display()) } else { String::new() };
+            Err(refusal(
+                path,
+                std::io::ErrorKind::InvalidInput,
+                format!("exists and is {}, not a regular file{via}; refusing to replace it", file_kind(&m.file_type())),
+            ))
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(target),
+        Err(e) => Err(Error::io(path, e)),
+    }
+}
+
+/// Follows `path`'s chain of symbolic links to the path it ends at (which need not exist: a
+/// dangling link names the file to create). Relative link targets are taken from the link's
+/// own folder.
+fn resolve_links(path: &Path) -> Result<PathBuf> {
+    let mut current = path.to_path_buf();
+    for _ in 0..MAX_LINK_DEPTH {
+        match std::fs::symlink_metadata(&current) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let next = std::fs::read_link(&current).map_err(|e| Error::io(path, e))?;
+                current = if next.is_absolute() { next } else { parent_dir(&current).join(next) };
+            }
+            _ => return Ok(current),
+        }
+    }
+    Err(refusal(path, std::io::ErrorKind::InvalidInput, format!("more than {MAX_LINK_DEPTH} symbolic links in a row (a loop?)")))
+}
+
+/// The folder holding `path` (`.` for a bare file name).
+fn parent_dir(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+/// An [`Error::Io`] naming `path` with `message` as the OS-style reason.
+fn refusal(path: &Path, kind: std::io::ErrorKind, message: String) -> Error {
+    Error::io(path, std::io::Error::new(kind, message))
+}
+
+/// "a directory", "a FIFO", ... for the error message.
+fn file_kind(t: &std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "a FIFO (named pipe)";
+        }
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if t.is_dir() {
+        "a directory"
+    } else {
+        "a special file"
+    }
+}
+
+/// Creates a new temporary file in `target`'s folder, named after it (same extension);
+/// errors name `path`, the name the caller gave.
+fn create_temp_beside(path: &Path, target: &Path) -> Result<(PathBuf, File)> {
+    let file_name = target.file_name().ok_or_else(|| refusal(path, std::io::ErrorKind::InvalidInput, "the path does not name a file".into()))?;
+    let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
+    let mut temp_name = std::ffi::OsString::from(format!(".tmp-{}-{n}.", std::process::id()));
+    temp_name.push(file_name);
+    let temp_path = parent_dir(target).join(temp_name);
+    let file = OpenOptions::new().write(true).create_new(true).open(&temp_path).map_err(|e| Error::io(path, e))?;
+    Ok((temp_path, file))
+}
+
+/// Several output files written all or nothing, for commands with more than one output
+/// (an image and its sidecars, a rule and its history).
+///
+/// [`OutputBatch::stage`] writes each file in full to a temporary file beside its target
+/// (through any writer that takes a path, e.g. [`super::write_exr`]); only
+/// [`OutputBatch::commit`] renames them into place, one after the other. A failure while
+/// staging — or dropping the batch uncommitted — removes every temporary file and leaves
+/// all targets as they were.
+#[derive(Default)]
+pub struct OutputBatch {
+    /// (name given by the caller, file to replace, its staged temporary file).
+    staged: Vec<(PathBuf, PathBuf, RemoveOnDrop)>,
+}
+
+impl OutputBatch {
+    /// An empty batch.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Writes `path`'s future contents: `write` is given the path of a temporary file with the
+    /// same extension to write to. Errors about that temporary file are reported as `path`'s.
+    pub fn stage(&mut self, path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+        let target = check_output_path(path)?;
+        let (temp_path, file) = create_temp_beside(path, &target)?;
+        drop(file);
+        let guard = RemoveOnDrop(Some(temp_path));
+        write(guard.path()).map_err(|e| rename_error_path(e, guard.path(), path))?;
+        self.staged.push((path.to_path_buf(), target, guard));
+        Ok(())
+    }
+
+    /// Renames every staged file into place, in the order staged. The targets are checked
+    /// again first ([`check_output_path`]), so a FIFO or folder that appeared meanwhile is
+    /// refused before any of them is replaced.
+    pub fn commit(self) -> Result<()> {
+        for (path, target, _) in &self.staged {
+            if check_output_path(path)? != *target {
+                return Err(refusal(path, std::io::ErrorKind::Other, "the output path changed while it was being written".into()));
+            }
+        }
+        for (path, target, guard) in self.staged {
+            std::fs::rename(guard.path(), &target).map_err(|e| Error::io(&path, e))?;
+            guard.disarm();
+        }
+        Ok(())
+    }
+}
+
+/// `e` with the temporary file's name replaced by the name the caller gave.
+fn rename_error_path(e: Error, temp: &Path, path: &Path) -> Error {
+    match e {
+        Error::Io { path: p, source } if p == temp => Error::io(path, source),
+        Error::Format { path: p, message } if p == temp => Error::format(path, message),
+        Error::Unsupported { path: p, message } if p == temp => Error::unsupported(path, message),
+        other => other,
     }
 }
 
@@ -139,5 +298,84 @@ mod tests {
         std::fs::write(p.join("keep"), b"k").unwrap();
         assert!(write_atomically(&p, |w| w.write_all(b"x")).is_err());
         assert_eq!(entries(dir.path()), vec!["sub".to_string()]);
+    }
+
+    #[test]
+    fn a_symlink_is_followed_and_stays_a_link() {
+        let dir = tempfile::tempdir().unwrap();
+        let real = dir.path().join("real.txt");
+        std::fs::write(&real, b"old").unwrap();
+        let link = dir.path().join("link.txt");
+        std::os::unix::fs::symlink("real.txt", &link).unwrap();
+        write_atomically(&link, |w| w.write_all(b"new")).unwrap();
+        assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "the link was replaced");
+        assert_eq!(std::fs::read(&real).unwrap(), b"new");
+        // A dangling link creates the file it names.
+        let dangling = dir.path().join("dangling.txt");
+        std::os::unix::fs::symlink(dir.path().join("made.txt"), &dangling).unwrap();
+        write_atomically(&dangling, |w| w.write_all(b"made")).unwrap();
+        assert_eq!(std::fs::read(dir.path().join("made.txt")).unwrap(), b"made");
+        assert!(std::fs::symlink_metadata(&dangling).unwrap().file_type().is_symlink());
+        assert_eq!(entries(dir.path()), vec!["dangling.txt", "link.txt", "made.txt", "real.txt"]);
+    }
+
+    #[test]
+    fn a_fifo_or_a_link_to_one_is_refused_and_left_alone() {
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("fifo");
+        match std::process::Command::new("mkfifo").arg(&fifo).status() {
+            Ok(s) if s.success() => {}
+            _ => {
+                eprintln!("skipping: mkfifo unavailable");
+                return;
+            }
+        }
+        let err = write_atomically(&fifo, |w| w.write_all(b"x")).unwrap_err();
+        assert!(matches!(err, Error::Io { .. }), "{err:?}");
+        let msg = err.to_string();
+        assert!(msg.contains("fifo") && msg.contains("FIFO") && msg.contains("not a regular file"), "{msg}");
+        let link = dir.path().join("to_fifo");
+        std::os::unix::fs::symlink(&fifo, &link).unwrap();
+        let msg = write_atomically(&link, |w| w.write_all(b"x")).unwrap_err().to_string();
+        assert!(msg.contains("to_fifo") && msg.contains("the link leads to"), "{msg}");
+        use std::os::unix::fs::FileTypeExt;
+        assert!(std::fs::symlink_metadata(&fifo).unwrap().file_type().is_fifo(), "the FIFO was replaced");
+        assert_eq!(entries(dir.path()), vec!["fifo", "to_fifo"]);
+    }
+
+    #[test]
+    fn check_output_path_names_the_missing_or_non_folder() {
+        let dir = tempfile::tempdir().unwrap();
+        let msg = check_output_path(&dir.path().join("nodir/out.csv")).unwrap_err().to_string();
+        assert!(msg.contains("nodir/out.csv") && msg.contains("does not exist"), "{msg}");
+        let file = dir.path().join("plain");
+        std::fs::write(&file, b"").unwrap();
+        let msg = check_output_path(&file.join("out.csv")).unwrap_err().to_string();
+        assert!(msg.contains("plain/out.csv") && msg.contains("is not a folder"), "{msg}");
+        let msg = check_output_path(dir.path()).unwrap_err().to_string();
+        assert!(msg.contains("is a directory"), "{msg}");
+        assert_eq!(check_output_path(&file).unwrap(), file);
+    }
+
+    #[test]
+    fn a_batch_appears_all_at_once_or_not_at_all() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a.txt"), dir.path().join("b.txt"));
+        std::fs::write(&a, b"old a").unwrap();
+        let mut batch = OutputBatch::new();
+        batch.stage(&a, |p| write_atomically(p, |w| w.write_all(b"new a"))).unwrap();
+        let err = batch.stage(&b, |p| Err(Error::io(p, std::io::Error::other("disk on fire")))).unwrap_err();
+        assert!(err.to_string().contains("b.txt: disk on fire"), "named by the caller's path: {err}");
+        drop(batch);
+        assert_eq!(std::fs::read(&a).unwrap(), b"old a", "nothing replaced before commit");
+        assert_eq!(entries(dir.path()), vec!["a.txt"]);
+
+        let mut batch = OutputBatch::new();
+        batch.stage(&a, |p| write_atomically(p, |w| w.write_all(b"new a"))).unwrap();
+        batch.stage(&b, |p| write_atomically(p, |w| w.write_all(b"new b"))).unwrap();
+        assert_eq!(std::fs::read(&a).unwrap(), b"old a");
+        batch.commit().unwrap();
+        assert_eq!((std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap()), (b"new a".to_vec(), b"new b".to_vec()));
+        assert_eq!(entries(dir.path()), vec!["a.txt", "b.txt"]);
     }
 }

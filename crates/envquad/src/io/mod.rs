@@ -7,7 +7,10 @@
 //! - [`write_image`] writes by extension (`.exr`, `.hdr`, `.pfm`, `.png`); the individual
 //!   writers are [`write_exr`], [`write_hdr`], [`write_pfm`] and [`write_png_tonemapped`].
 //!   Every writer goes through [`write_atomically`]: a failed write never leaves a partial
-//!   file behind.
+//!   file behind, a symbolic link is followed (the file it names is replaced), and an
+//!   existing target that is not a regular file (a FIFO, a device, a directory) is refused.
+//!   [`OutputBatch`] writes several files all or nothing; [`check_output_path`] checks an
+//!   output location before any work.
 //!
 //! Every reader's output passes through one post-processing step, so all formats obey
 //! the same rules: negative channel values (DWAA/DWAB ringing, XYZ→RGB conversion) are
@@ -40,7 +43,7 @@ mod hdr;
 mod pfm;
 mod png;
 
-pub use self::atomic::write_atomically;
+pub use self::atomic::{check_output_path, write_atomically, OutputBatch};
 pub use self::exr::write_exr;
 pub use self::hdr::{write_hdr, RgbeConvention};
 pub use self::pfm::write_pfm;
