@@ -1,10 +1,10 @@
 //! `envquad build MAP -n N --method … -o RULE.json`.
 
-use crate::common::{load_map, show_progress, write_text, MapOptions};
+use crate::common::{check_outputs, load_map, show_progress, MapOptions};
 use clap::Args;
 use envquad::build::{build, BuildParams, HistoryRow, Method, Norm, Progress, Schedule, Steering};
 use envquad::Result;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub struct BuildArgs {
@@ -91,6 +91,12 @@ pub fn run(a: BuildArgs) -> Result<()> {
         steering: Steering::parse(&a.steering).unwrap_or_default(),
         schedule: Schedule::parse(&a.schedule).unwrap_or_default(),
     };
+    let mut outputs: Vec<(&str, &Path)> = vec![("-o", &a.output)];
+    if let Some(h) = &a.history {
+        outputs.push(("--history", h));
+    }
+    let inputs: Vec<(&str, &Path)> = a.map.iter().map(|m| ("the map", m.as_path())).collect();
+    check_outputs(&inputs, &outputs)?;
     let map = load_map(a.map.as_deref(), &a.map_opts)?;
     let bar = show_progress(a.quiet).then(|| {
         let b = indicatif::ProgressBar::new(a.n as u64);
@@ -108,16 +114,13 @@ pub fn run(a: BuildArgs) -> Result<()> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    envquad::rule::write_rule_file(&a.output, &out.rules)?;
+    // The rule and its history appear together or not at all.
+    let mut batch = envquad::io::OutputBatch::new();
+    batch.stage(&a.output, |p| envquad::rule::write_rule_file(p, &out.rules))?;
     if let Some(h) = &a.history {
-        let mut text = String::from(HistoryRow::CSV_HEADER);
-        text.push('\n');
-        for row in &out.history {
-            text.push_str(&row.csv());
-            text.push('\n');
-        }
-        write_text(h, &text)?;
+        batch.stage(h, |p| crate::common::write_text(p, &history_csv(&out.history)))?;
     }
+    batch.commit()?;
     if !a.quiet {
         let s = &out.rules.stats;
         let f = |k: &str| s.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
@@ -151,4 +154,15 @@ pub fn run(a: BuildArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The `--history` CSV: header, then one row per insertion (or round).
+fn history_csv(rows: &[HistoryRow]) -> String {
+    let mut text = String::from(HistoryRow::CSV_HEADER);
+    text.push('\n');
+    for row in rows {
+        text.push_str(&row.csv());
+        text.push('\n');
+    }
+    text
 }

@@ -1,6 +1,6 @@
 //! `envquad convert IN OUT --to latlong --width W`: energy-preserving reprojection.
 
-use crate::common::{load_map, MapOptions};
+use crate::common::{check_outputs, load_map, MapOptions};
 use clap::Args;
 use envquad::envmap::Projection;
 use envquad::Result;
@@ -23,6 +23,7 @@ pub struct ConvertArgs {
 }
 
 pub fn run(a: ConvertArgs) -> Result<()> {
+    check_outputs(&[("the input map", &a.input)], &[("the output", &a.output)])?;
     let map = load_map(Some(&a.input), &a.map_opts)?;
     let width = a.width.unwrap_or_else(|| default_width(a.to, map.width() * map.height()));
     let out = envquad::envmap::convert(&map, a.to, width)?;

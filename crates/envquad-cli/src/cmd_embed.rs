@@ -44,6 +44,7 @@ pub fn run(a: EmbedArgs) -> Result<()> {
     if ext.as_deref() != Some("exr") {
         return Err(Error::unsupported(&a.output, "the map with its rule is an OpenEXR file: give -o a name ending in .exr"));
     }
+    crate::common::check_outputs(&[("the map", &a.map), ("the rule", &a.rule)], &[("-o", &a.output)])?;
     let set = envquad::rule::read_rule_file(&a.rule)?;
     let read = ReadOptions {
         nonfinite: if a.zero_nonfinite { NonFinitePolicy::Zero } else { NonFinitePolicy::Error },

@@ -58,6 +58,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
     }
     let opts = ExportOptions { sun_angle_deg: a.sun_angle_deg, lux_per_unit: a.lux_per_unit, threejs_distance: a.distance, ..ExportOptions::default() };
     opts.validate()?;
+    crate::common::check_outputs(&[("the rule", &a.rule)], &[("-o", &a.output)])?;
     let set = read_rule_or_embedded(&a.rule)?;
     let up = UpAxis::parse(&a.up).unwrap_or_default();
     let choice = match a.rule_index {

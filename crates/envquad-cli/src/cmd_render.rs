@@ -4,7 +4,7 @@
 //! (tone-mapped) and OUT.json (settings and statistics), each atomically, and prints one
 //! line of statistics. Formats and methods: docs/RENDER.md.
 
-use crate::common::{load_embedded, show_progress, write_text, MapOptions};
+use crate::common::{check_outputs, load_embedded, show_progress, write_text, MapOptions};
 use clap::Args;
 use envquad::envmap::{self, EnvMap, LoadOptions, Projection};
 use envquad::image::RgbImage;
@@ -105,18 +105,26 @@ pub fn parse_resolution(s: &str) -> Result<(usize, usize)> {
     Ok((w, h))
 }
 
-/// Checks that an output path names an .exr file in an existing folder, before any work.
+/// Checks that an output path names an .exr file, before any work (its folder and the
+/// sidecars' locations are checked by [`check_render_outputs`]).
 pub fn check_output(path: &Path) -> Result<()> {
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     if ext.as_deref() != Some("exr") {
         return Err(Error::invalid_argument(format!("-o {}: the output must be an .exr file (a .png and a .json are written next to it)", path.display())));
     }
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        if !dir.is_dir() {
-            return Err(Error::io(dir, std::io::Error::new(std::io::ErrorKind::NotFound, "the output folder does not exist")));
-        }
-    }
     Ok(())
+}
+
+/// The three files a render writes: OUT.exr and its sidecars OUT.png and OUT.json.
+pub fn output_paths(exr: &Path) -> [PathBuf; 3] {
+    [exr.to_path_buf(), exr.with_extension("png"), exr.with_extension("json")]
+}
+
+/// Refuses, before any work, a render whose image or sidecars would replace one of its
+/// inputs (`inputs`, as [`check_outputs`] takes them) or cannot be written where asked.
+pub fn check_render_outputs(exr: &Path, inputs: &[(&str, &Path)]) -> Result<()> {
+    let [exr, png, json] = output_paths(exr);
+    check_outputs(inputs, &[("-o", &exr), ("the PNG sidecar", &png), ("the JSON sidecar", &json)])
 }
 
 /// Checks that a rule was built for the map's orientation.
@@ -130,13 +138,16 @@ pub fn check_rule_matches_map(rule: &RuleSet, rule_path: &Path, map: &EnvMap) ->
     Ok(())
 }
 
-/// Writes OUT.exr, OUT.png (at `exposure` stops) and OUT.json; returns the PNG and JSON paths.
+/// Writes OUT.exr, OUT.png (at `exposure` stops) and OUT.json, all or nothing (an
+/// [`envquad::io::OutputBatch`]: a sidecar that cannot be written leaves no image behind);
+/// returns the PNG and JSON paths.
 pub fn write_outputs(exr: &Path, image: &RgbImage, exposure: f32, sidecar: &serde_json::Value) -> Result<(PathBuf, PathBuf)> {
-    let png = exr.with_extension("png");
-    let json = exr.with_extension("json");
-    envquad::io::write_exr(exr, image)?;
-    envquad::io::write_png_tonemapped(&png, image, exposure)?;
-    write_text(&json, &(serde_json::to_string_pretty(sidecar).expect("JSON values serialise") + "\n"))?;
+    let [exr, png, json] = output_paths(exr);
+    let mut batch = envquad::io::OutputBatch::new();
+    batch.stage(&exr, |p| envquad::io::write_exr(p, image))?;
+    batch.stage(&png, |p| envquad::io::write_png_tonemapped(p, image, exposure))?;
+    batch.stage(&json, |p| write_text(p, &(serde_json::to_string_pretty(sidecar).expect("JSON values serialise") + "\n")))?;
+    batch.commit()?;
     Ok((png, json))
 }
 
@@ -192,6 +203,19 @@ pub fn row_progress(rows: usize, quiet: bool, what: &str) -> Option<indicatif::P
     })
 }
 
+/// Every file a render reads: the flags' and the scene file's (its meshes, map and rule).
+fn render_inputs<'a>(a: &'a RenderArgs, desc: Option<&'a SceneDescription>) -> Vec<(&'static str, &'a Path)> {
+    let mut inputs: Vec<(&'static str, &'a Path)> = Vec::new();
+    let flags = [("--scene", &a.scene), ("--mesh", &a.mesh), ("--env", &a.env), ("--rule", &a.rule), ("--compare", &a.compare)];
+    inputs.extend(flags.into_iter().filter_map(|(what, p)| p.as_deref().map(|p| (what, p))));
+    if let Some(d) = desc {
+        inputs.extend(d.meshes.iter().map(|m| ("a mesh of the scene file", m.path.as_path())));
+        inputs.extend(d.environment.iter().map(|e| ("the scene file's map", e.path.as_path())));
+        inputs.extend(d.rule.iter().map(|r| ("the scene file's rule", r.as_path())));
+    }
+    inputs
+}
+
 pub fn run(a: RenderArgs) -> Result<()> {
     let t_start = Instant::now();
     check_output(&a.output)?;
@@ -199,6 +223,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
         Some(p) => Some(SceneDescription::load(p)?),
         None => None,
     };
+    check_render_outputs(&a.output, &render_inputs(&a, desc.as_ref()))?;
     let defaults = desc.as_ref().map(|d| d.render.clone()).unwrap_or_default();
     let scene_ctx = |m: String| match &a.scene {
         Some(p) => Error::invalid_input(p.display().to_string(), m),

@@ -1,6 +1,6 @@
 //! `envquad show MAP RULE -o fig.png`: the rule's directions over the tone-mapped map.
 
-use crate::common::{load_map, MapOptions};
+use crate::common::{check_outputs, load_map, MapOptions};
 use clap::Args;
 use envquad::viz::{rule_overlay, OverlayOptions};
 use envquad::Result;
@@ -32,6 +32,7 @@ pub struct ShowArgs {
 }
 
 pub fn run(a: ShowArgs) -> Result<()> {
+    check_outputs(&[("the map", &a.map), ("the rule", &a.rule)], &[("-o", &a.output)])?;
     let set = envquad::rule::read_rule_file(&a.rule)?;
     if let Some(j) = a.only_rule {
         if j >= set.rules.len() {

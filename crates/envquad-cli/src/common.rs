@@ -7,7 +7,7 @@ use envquad::io::{NonFinitePolicy, ReadOptions, RgbeConvention};
 use envquad::sphere::{UpAxis, WorldFromEnv};
 use envquad::{Error, Result};
 use std::io::IsTerminal;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// The map embedded in the binary (CC0, see assets/README.md).
@@ -90,6 +90,69 @@ pub fn show_progress(quiet: bool) -> bool {
 /// Writes `text` to `path` atomically.
 pub fn write_text(path: &Path, text: &str) -> Result<()> {
     envquad::io::write_atomically(path, |w| w.write_all(text.as_bytes()))
+}
+
+/// Where a path leads, for telling whether two paths name the same file: the canonical path
+/// of an existing file (links resolved), else the canonical folder joined with the file name
+/// (an output that does not exist yet); `None` when even the folder does not exist.
+fn path_identity(p: &Path) -> Option<PathBuf> {
+    if let Ok(c) = std::fs::canonicalize(p) {
+        return Some(c);
+    }
+    let name = p.file_name()?;
+    let dir = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    std::fs::canonicalize(dir).ok().map(|d| d.join(name))
+}
+
+/// True when `a` and `b` name the same file: the same [`path_identity`], or (on Unix) the
+/// same device and inode, which also catches hard links.
+fn same_file(a: &Path, b: &Path) -> bool {
+    if let (Some(x), Some(y)) = (path_identity(a), path_identity(b)) {
+        if x == y {
+            return true;
+        }
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+            return x.dev() == y.dev() && x.ino() == y.ino();
+        }
+    }
+    false
+}
+
+/// Refuses, before any work, outputs that would destroy an input or each other, and output
+/// locations that cannot be written (see [`envquad::io::check_output_path`]: a missing
+/// folder, a directory, FIFO or device in the way).
+///
+/// `inputs` and `outputs` pair each path with how the command line named it (`"the map"`,
+/// `"--history"`). Writing an output over an input would replace the input before — or
+/// while — it is read; two outputs at one path would leave only the last. Errors are
+/// [`Error::InvalidArgument`] naming the path (exit status 2) and the location errors of
+/// `check_output_path` (exit status 5).
+pub fn check_outputs(inputs: &[(&str, &Path)], outputs: &[(&str, &Path)]) -> Result<()> {
+    for (i, (what, out)) in outputs.iter().enumerate() {
+        if let Some((input, _)) = inputs.iter().find(|(_, p)| same_file(p, out)) {
+            return Err(Error::invalid_argument(format!(
+                "{what} {}: that file is also an input ({input}); choose another output path",
+                out.display()
+            )));
+        }
+        if let Some((other, _)) = outputs[..i].iter().find(|(_, p)| same_file(p, out)) {
+            return Err(Error::invalid_argument(format!(
+                "{what} {}: {other} writes to the same file; choose another output path",
+                out.display()
+            )));
+        }
+    }
+    for (_, out) in outputs {
+        envquad::io::check_output_path(out)?;
+    }
+    Ok(())
 }
 
 /// The large benchmark map of `envquad bench` and `envquad compare --large`: `map` upsampled ×8 (nearest) to 8192×4096 plus a sun disc of

@@ -164,8 +164,8 @@ fn a_failed_write_leaves_no_partial_file() {
     let dir = tempfile::tempdir().unwrap();
     let mesh = write_box(dir.path());
     let out = dir.path().join("o.exr");
-    // The PNG's name is taken by a folder: the EXR is written, the PNG cannot be, and nothing
-    // half-written remains (no temporary files, no sidecar).
+    // The PNG's name is taken by a folder: the render is refused before any work, and
+    // nothing is written (no EXR without its sidecars, no temporary files).
     std::fs::create_dir(dir.path().join("o.png")).unwrap();
     let mut args = vec!["render", "--mesh", s(&mesh), "--method", "quad", "-o", s(&out)];
     args.extend(SMALL);
@@ -174,6 +174,6 @@ fn a_failed_write_leaves_no_partial_file() {
     let names: Vec<String> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     assert!(names.iter().all(|n| !n.contains(".tmp-")), "{names:?}");
     assert!(!out.with_extension("json").exists(), "{names:?}");
-    // The EXR that was written is complete.
-    assert_eq!(envquad::io::read_image(&out, &Default::default()).unwrap().image.width, 40);
+    assert!(!out.exists(), "the EXR was written without its PNG: {names:?}");
+    assert!(!stdout(&o).contains("eye rays"), "it rendered before refusing: {}", stdout(&o));
 }
