@@ -3,7 +3,8 @@
 use crate::common::{check_outputs, load_map, MapOptions};
 use clap::Args;
 use envquad::envmap::Projection;
-use envquad::Result;
+use envquad::io::MAX_PIXELS;
+use envquad::{Error, Result};
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -24,8 +25,12 @@ pub struct ConvertArgs {
 
 pub fn run(a: ConvertArgs) -> Result<()> {
     check_outputs(&[("the input map", &a.input)], &[("the output", &a.output)])?;
+    if let Some(w) = a.width {
+        check_output_size(a.to, w)?;
+    }
     let map = load_map(Some(&a.input), &a.map_opts)?;
     let width = a.width.unwrap_or_else(|| default_width(a.to, map.width() * map.height()));
+    check_output_size(a.to, width)?;
     let out = envquad::envmap::convert(&map, a.to, width)?;
     envquad::io::write_image(&a.output, &out.image)?;
     let (t0, t1) = (map.total_rgb(), out.total_rgb());
@@ -40,6 +45,23 @@ pub fn run(a: ConvertArgs) -> Result<()> {
         rel(1),
         rel(2)
     );
+    Ok(())
+}
+
+/// Refuses an output above [`MAX_PIXELS`] (2^28), the limit every reader applies to its
+/// inputs: a larger one would take minutes and then more memory than there is.
+fn check_output_size(to: Projection, width: usize) -> Result<()> {
+    if width as u64 > MAX_PIXELS {
+        return Err(Error::invalid_argument(format!("--width {width}: the output would be above the limit of {MAX_PIXELS} (2^28) pixels")));
+    }
+    let height = to.height_for_width(width)?;
+    let pixels = (width as u64).saturating_mul(height as u64);
+    if pixels > MAX_PIXELS {
+        return Err(Error::invalid_argument(format!(
+            "--width {width}: the {} output would be {width}x{height} ({pixels} pixels), above the limit of {MAX_PIXELS} (2^28) pixels",
+            to.name()
+        )));
+    }
     Ok(())
 }
 

@@ -4,7 +4,7 @@
 //! (tone-mapped) and OUT.json (settings and statistics), each atomically, and prints one
 //! line of statistics. Formats and methods: docs/RENDER.md.
 
-use crate::common::{check_outputs, load_embedded, show_progress, write_text, MapOptions};
+use crate::common::{check_exposure, check_outputs, load_embedded, show_progress, write_text, MapOptions};
 use clap::Args;
 use envquad::envmap::{self, EnvMap, LoadOptions, Projection};
 use envquad::image::RgbImage;
@@ -219,6 +219,7 @@ fn render_inputs<'a>(a: &'a RenderArgs, desc: Option<&'a SceneDescription>) -> V
 pub fn run(a: RenderArgs) -> Result<()> {
     let t_start = Instant::now();
     check_output(&a.output)?;
+    check_exposure(a.exposure)?;
     let desc = match &a.scene {
         Some(p) => Some(SceneDescription::load(p)?),
         None => None,

@@ -1,10 +1,10 @@
 //! `envquad show MAP RULE -o fig.png`: the rule's directions over the tone-mapped map.
 
-use crate::common::{check_outputs, load_map, MapOptions};
+use crate::common::{check_exposure, check_outputs, load_map, MapOptions};
 use clap::Args;
 use envquad::viz::{rule_overlay, OverlayOptions};
-use envquad::Result;
-use std::path::PathBuf;
+use envquad::{Error, Result};
+use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub struct ShowArgs {
@@ -15,7 +15,7 @@ pub struct ShowArgs {
     /// Output PNG.
     #[arg(short = 'o', long)]
     pub output: PathBuf,
-    /// Width of the picture (height is half).
+    /// Width of the picture (height is half), 16 to 16384.
     #[arg(long, default_value_t = 1024)]
     pub width: usize,
     /// Exposure in stops [default: median luminance → 0.18].
@@ -31,7 +31,33 @@ pub struct ShowArgs {
     pub map_opts: MapOptions,
 }
 
+/// The narrowest picture the overlay draws (`rule_overlay` widens anything smaller to it).
+const MIN_WIDTH: usize = 16;
+/// The widest picture, as `render --resolution`'s cap: beyond it the PNG alone would take
+/// minutes and gigabytes.
+const MAX_WIDTH: usize = 16384;
+
+/// Checks, before any work, everything the arguments alone decide: a .png output, a width
+/// the overlay draws as asked, a finite exposure.
+fn check_args(a: &ShowArgs) -> Result<()> {
+    check_png(&a.output)?;
+    if !(MIN_WIDTH..=MAX_WIDTH).contains(&a.width) {
+        return Err(Error::invalid_argument(format!("--width must be between {MIN_WIDTH} and {MAX_WIDTH} pixels, got {}", a.width)));
+    }
+    check_exposure(a.exposure)
+}
+
+/// The picture is always PNG: refuse another extension rather than write PNG data under it.
+fn check_png(path: &Path) -> Result<()> {
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    if ext.as_deref() != Some("png") {
+        return Err(Error::invalid_argument(format!("-o {}: the picture is a PNG file: give -o a name ending in .png", path.display())));
+    }
+    Ok(())
+}
+
 pub fn run(a: ShowArgs) -> Result<()> {
+    check_args(&a)?;
     check_outputs(&[("the map", &a.map), ("the rule", &a.rule)], &[("-o", &a.output)])?;
     let set = envquad::rule::read_rule_file(&a.rule)?;
     if let Some(j) = a.only_rule {

@@ -155,6 +155,15 @@ pub fn check_outputs(inputs: &[(&str, &Path)], outputs: &[(&str, &Path)]) -> Res
     Ok(())
 }
 
+/// Refuses an exposure that is NaN or infinite: it would tone-map every pixel to black or
+/// white without saying so.
+pub fn check_exposure(exposure: Option<f32>) -> Result<()> {
+    match exposure {
+        Some(e) if !e.is_finite() => Err(Error::invalid_argument(format!("--exposure must be a finite number of stops, got {e}"))),
+        _ => Ok(()),
+    }
+}
+
 /// The large benchmark map of `envquad bench` and `envquad compare --large`: `map` upsampled ×8 (nearest) to 8192×4096 plus a sun disc of
 /// 0.5° diameter whose radiance is 10⁵ times the map's mean luminance.
 pub fn upsampled_with_sun(map: &EnvMap) -> EnvMap {

@@ -150,3 +150,43 @@ fn a_command_that_fails_on_one_output_writes_none() {
     assert!(!out.exists() && !d.join("rr.json").exists(), "{:?}", entries(d));
     assert_eq!(entries(d), vec!["box.obj", "m.pfm", "rr.png"]);
 }
+
+#[test]
+fn huge_or_unusable_picture_sizes_are_refused_up_front() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let map = small_map(d, "m.pfm");
+    let rule = small_rule(d, &map, "r.json");
+    let big = d.join("o.pfm");
+    let o = envquad(&["convert", s(&map), s(&big), "--width", "100000"]);
+    assert_one_line_error(&o, 2, &["--width 100000", "100000x50000", "2^28"]);
+    let o = envquad(&["convert", s(&map), s(&big), "--to", "cube", "--width", "8192"]);
+    assert_one_line_error(&o, 2, &["8192x49152", "2^28"]);
+    assert!(!big.exists());
+    let show = |out: &Path, extra: &[&str]| {
+        let mut args = vec!["show", s(&map), s(&rule), "-o", s(out)];
+        args.extend(extra);
+        envquad(&args)
+    };
+    let png = d.join("s.png");
+    assert_one_line_error(&show(&png, &["--width", "100000"]), 2, &["--width", "16384", "100000"]);
+    assert_one_line_error(&show(&png, &["--width", "3"]), 2, &["--width", "between 16 and", "got 3"]);
+    for bad in ["nan", "inf", "-inf"] {
+        let flag = format!("--exposure={bad}");
+        assert_one_line_error(&show(&png, &[&flag]), 2, &["--exposure", "finite"]);
+    }
+    for name in ["s.exr", "s.jpg", "s"] {
+        assert_one_line_error(&show(&d.join(name), &[]), 2, &[name, ".png"]);
+    }
+    assert!(!png.exists());
+    // The smallest width is drawn as asked, and the extension is case-insensitive.
+    let upper = d.join("S.PNG");
+    assert!(ok(&show(&upper, &["--width", "16"])).contains("(16x8,"));
+    assert!(std::fs::read(&upper).unwrap().starts_with(b"\x89PNG"));
+    let mesh = write_box(d);
+    let out = d.join("img.exr");
+    let mut args = vec!["render", "--mesh", s(&mesh), "--env", s(&map), "-o", s(&out), "--exposure", "nan"];
+    args.extend(RENDER);
+    assert_one_line_error(&envquad(&args), 2, &["--exposure", "finite"]);
+    assert!(!out.exists());
+}
