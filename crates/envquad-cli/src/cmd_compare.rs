@@ -6,7 +6,7 @@
 //! metrics of `envquad eval`), `slopes.csv`, `figure5.csv`, `large.csv`, `render.csv`,
 //! `summary.md` (every table), `plots/*.{png,svg}` and `renders/<scene>/*`.
 
-use crate::common::{csv_field, load_embedded, loglog_slope, time_build, upsampled_with_sun, write_text, MapOptions};
+use crate::common::{check_map_holds, check_outputs, csv_field, load_embedded, loglog_slope, time_build, upsampled_with_sun, write_text, MapOptions};
 use crate::figure6::{render_jobs, tabulate, Job};
 use clap::Args;
 use envquad::build::{BuildParams, HistoryRow, Method};
@@ -163,8 +163,10 @@ pub fn run(a: CompareArgs) -> Result<()> {
     let mut ns = a.ns.clone();
     ns.sort_unstable();
     ns.dedup();
-    let plots = a.out.join("plots");
-    std::fs::create_dir_all(&plots).map_err(|e| Error::io(&plots, e))?;
+    check_numbers(&a, render)?;
+    // Everything that can be refused is refused before the output folder is touched: the
+    // maps and meshes are read, and each map checked against the smallest N, Figure 5's N
+    // and the Figure 6 rules, so that a bad argument cannot leave half a folder behind.
     let mut maps = Vec::new();
     if a.maps.is_empty() {
         maps.push(load_embedded(&a.map_opts)?);
@@ -172,6 +174,20 @@ pub fn run(a: CompareArgs) -> Result<()> {
     for p in &a.maps {
         maps.push(envquad::envmap::load(p, &a.map_opts.load_options())?);
     }
+    let mut lit_pixels = Vec::new();
+    for map in &maps {
+        let total = envquad::build::PixelField::new(map, Default::default()).total;
+        // The smallest N: a black map, or one where no N fits, would give empty tables.
+        check_map_holds(map, &total, ns[0], "-n (its smallest N)")?;
+        if let Some((_, n)) = figure5 {
+            check_map_holds(map, &total, n, "--figure5")?;
+        }
+        lit_pixels.push(total.lit_pixels);
+    }
+    let scenes = if render { prepare_scenes(&specs, resolution)? } else { Vec::new() };
+    check_out_folder(&a, &specs)?;
+    let plots = a.out.join("plots");
+    std::fs::create_dir_all(&plots).map_err(|e| Error::io(&plots, e))?;
     let eval_opts = EvalOptions { normals: a.normals, voronoi: true, threads: a.threads };
     let mut md = String::new();
     let _ = writeln!(
@@ -188,9 +204,7 @@ pub fn run(a: CompareArgs) -> Result<()> {
 
     // Quality and build time against N.
     let mut rows: Vec<QualityRow> = Vec::new();
-    for map in &maps {
-        let lit = envquad::envmap::stats(map);
-        let lit = lit.sphere_pixels - lit.black_pixels;
+    for (map, &lit) in maps.iter().zip(&lit_pixels) {
         for &method in &methods {
             for &n in &ns {
                 if n as u64 > lit {
@@ -348,7 +362,7 @@ pub fn run(a: CompareArgs) -> Result<()> {
 
     // Figure 6 renders.
     if render {
-        let table = figure6_tables(&a, specs, resolution)?;
+        let table = figure6_tables(&a, scenes, resolution)?;
         md.push_str(&table);
     }
     let _ = writeln!(md, "\nTotal {:.1} s.", t_start.elapsed().as_secs_f64());
@@ -377,22 +391,70 @@ fn render_specs(a: &CompareArgs) -> Result<Vec<SceneSpec>> {
     Ok(specs)
 }
 
-fn figure6_tables(a: &CompareArgs, specs: Vec<SceneSpec>, (width, height): (usize, usize)) -> Result<String> {
-    let (n, m, s_rqmc) = (32, 16, 32);
-    let mut md = format!(
-        "\n## Figure 6: shadowed renders at equal shadow rays\n\n{width}×{height}, {} eye rays per pixel, 32 shadow rays per eye ray (rules of N = 32 lights; interleaved M = 16), seed {}; RMSE against rqmc with env sampling at {} shadow rays per eye ray, on the same eye rays. rqmc is shown with both distributions: env sampling (importance by the map, as pbrt-v4 and Mitsuba 3 do) and cosine-weighted hemisphere sampling (the paper's baseline shot its shadow rays \"into the hemisphere\"). Median cut and variance minimization are rendered as directional lights (`quad` with their rule).\n",
-        a.spp, a.seed, a.reference_rays
-    );
-    let mut csv = String::from("scene,method,preprocessing_s,render_s,shadow_rays_per_eye_ray,shadow_rays_per_pixel,culled_fraction,rmse,relative_mse\n");
+/// Lights per rule and separate rules of the interleaved rule of the Figure 6 renders.
+const FIGURE6_N: usize = 32;
+const FIGURE6_M: usize = 16;
+
+/// Refuses, before any work, counts that would fail later: no normals for the irradiance
+/// error, and for the renders no eye rays or no reference shadow rays.
+fn check_numbers(a: &CompareArgs, render: bool) -> Result<()> {
+    if a.normals == 0 {
+        return Err(Error::invalid_argument("--normals: the irradiance error needs at least one normal"));
+    }
+    if a.threads == Some(0) {
+        return Err(Error::invalid_argument("--threads must be at least 1"));
+    }
+    if render {
+        if a.spp == 0 {
+            return Err(Error::invalid_argument("--spp must be at least 1"));
+        }
+        if a.reference_rays == 0 || a.reference_rays as u64 >= 1 << 32 {
+            return Err(Error::invalid_argument(format!("--reference-rays must be in 1..2^32, got {}", a.reference_rays)));
+        }
+    }
+    Ok(())
+}
+
+/// Refuses an output folder that is a file, and (when it exists) fixed output files that
+/// would replace an input or cannot be written.
+fn check_out_folder(a: &CompareArgs, specs: &[SceneSpec]) -> Result<()> {
+    if a.out.exists() && !a.out.is_dir() {
+        return Err(Error::io(&a.out, std::io::Error::new(std::io::ErrorKind::AlreadyExists, "exists and is not a folder")));
+    }
+    if !a.out.is_dir() {
+        return Ok(());
+    }
+    let mut inputs: Vec<(&str, &Path)> = a.maps.iter().map(|m| ("a map", m.as_path())).collect();
+    for (mesh, map, _) in specs {
+        inputs.extend(mesh.iter().map(|p| ("a --render-scene mesh", p.as_path())));
+        inputs.extend(map.iter().map(|p| ("a --render-scene map", p.as_path())));
+    }
+    let files: Vec<PathBuf> = ["quality.csv", "slopes.csv", "figure5.csv", "large.csv", "render.csv", "summary.md"].iter().map(|f| a.out.join(f)).collect();
+    let outputs: Vec<(&str, &Path)> = files.iter().map(|f| ("--out", f.as_path())).collect();
+    check_outputs(&inputs, &outputs)
+}
+
+/// A Figure 6 scene read and framed before any output is written.
+struct PreparedScene {
+    map: EnvMap,
+    scene: Scene,
+    mesh_name: String,
+}
+
+/// Reads every scene's mesh and map and frames it, and checks each map can hold the rules
+/// of the renders — so a missing mesh fails before the first table is written.
+fn prepare_scenes(specs: &[SceneSpec], (width, height): (usize, usize)) -> Result<Vec<PreparedScene>> {
+    let mut scenes = Vec::new();
     for (mesh_path, map_path, z_up) in specs {
-        let map = match &map_path {
+        let map = match map_path {
             Some(p) => envquad::envmap::load(p, &Default::default())?,
             None => load_embedded(&MapOptions { projection: None, up: Default::default(), rotate_deg: 0.0, zero_nonfinite: false, rgbe: "radiance".into() })?,
         };
-        let (mesh, mesh_name) = match &mesh_path {
+        check_map_holds(&map, &envquad::build::PixelField::new(&map, Default::default()).total, FIGURE6_N, "--render")?;
+        let (mesh, mesh_name) = match mesh_path {
             Some(p) => {
                 let mut mesh = load_mesh(p)?;
-                if z_up {
+                if *z_up {
                     mesh = mesh.transformed(&Transform::from_trs(Vec3::ZERO, [-90.0, 0.0, 0.0], [1.0; 3]));
                 }
                 (mesh, p.display().to_string())
@@ -400,6 +462,19 @@ fn figure6_tables(a: &CompareArgs, specs: Vec<SceneSpec>, (width, height): (usiz
             None => (crate::cmd_demo::embedded_mesh()?, crate::cmd_demo::EMBEDDED_MESH_NAME.to_string()),
         };
         let scene = Scene::framed(mesh, &mesh_name, &FramingOptions { width, height, ..Default::default() })?;
+        scenes.push(PreparedScene { map, scene, mesh_name });
+    }
+    Ok(scenes)
+}
+
+fn figure6_tables(a: &CompareArgs, scenes: Vec<PreparedScene>, (width, height): (usize, usize)) -> Result<String> {
+    let (n, m, s_rqmc) = (FIGURE6_N, FIGURE6_M, 32);
+    let mut md = format!(
+        "\n## Figure 6: shadowed renders at equal shadow rays\n\n{width}×{height}, {} eye rays per pixel, 32 shadow rays per eye ray (rules of N = 32 lights; interleaved M = 16), seed {}; RMSE against rqmc with env sampling at {} shadow rays per eye ray, on the same eye rays. rqmc is shown with both distributions: env sampling (importance by the map, as pbrt-v4 and Mitsuba 3 do) and cosine-weighted hemisphere sampling (the paper's baseline shot its shadow rays \"into the hemisphere\"). Median cut and variance minimization are rendered as directional lights (`quad` with their rule).\n",
+        a.spp, a.seed, a.reference_rays
+    );
+    let mut csv = String::from("scene,method,preprocessing_s,render_s,shadow_rays_per_eye_ray,shadow_rays_per_pixel,culled_fraction,rmse,relative_mse\n");
+    for PreparedScene { map, scene, mesh_name } in scenes {
         let accel = SceneAccel::build(&scene)?;
         let name = format!("{}_{}", stem_of(&mesh_name), stem(&map));
         let dir = a.out.join("renders").join(&name);

@@ -61,11 +61,40 @@ fn build_rule(map: &EnvMap, method: Method, n: usize, m: usize, seed: u64, threa
     Ok((set, t.elapsed().as_secs_f64()))
 }
 
+/// The files the demo writes into its folder.
+const OUTPUT_FILES: [&str; 7] = ["rule_single.json", "rule_interleaved.json", "rule_single.png", "rule_interleaved.png", "figure6.png", "results.md", "results.csv"];
+
+/// Refuses, before the folder is created or any rule built, what would fail half-way: no
+/// reference shadow rays (or more than the sampler takes), no threads, an output folder that
+/// is a file, or an output file in it that cannot be replaced (a directory, a FIFO).
+fn check_args(a: &DemoArgs, reference_rays: usize) -> Result<()> {
+    if reference_rays == 0 || reference_rays as u64 >= 1 << 32 {
+        return Err(Error::invalid_argument(format!("--reference-rays must be in 1..2^32, got {reference_rays}")));
+    }
+    if a.threads == Some(0) {
+        return Err(Error::invalid_argument("--threads must be at least 1"));
+    }
+    if a.out.exists() && !a.out.is_dir() {
+        return Err(Error::io(&a.out, std::io::Error::new(std::io::ErrorKind::AlreadyExists, "exists and is not a folder")));
+    }
+    if a.out.is_dir() {
+        let renders = [RenderMethod::Rqmc, RenderMethod::Quad, RenderMethod::QuadPerturbed, RenderMethod::QuadInterleaved, RenderMethod::Reference];
+        let mut files: Vec<PathBuf> = OUTPUT_FILES.iter().map(|f| a.out.join(f)).collect();
+        for method in renders {
+            files.extend(crate::cmd_render::output_paths(&a.out.join(format!("{}.exr", method.name()))));
+        }
+        let outputs: Vec<(&str, &Path)> = files.iter().map(|f| ("--out", f.as_path())).collect();
+        crate::common::check_outputs(&[], &outputs)?;
+    }
+    Ok(())
+}
+
 pub fn run(a: DemoArgs) -> Result<()> {
     let t_start = Instant::now();
     let (width, height, spp) = if a.quick { (160, 120, 4) } else { (640, 480, 16) };
     let reference_rays = a.reference_rays.unwrap_or(64);
     let (n, m, s_rqmc) = (32, 16, 32);
+    check_args(&a, reference_rays)?;
     std::fs::create_dir_all(&a.out).map_err(|e| Error::io(&a.out, e))?;
     let path = |f: &str| a.out.join(f);
 

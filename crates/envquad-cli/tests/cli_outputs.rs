@@ -152,6 +152,42 @@ fn a_command_that_fails_on_one_output_writes_none() {
 }
 
 #[test]
+fn compare_and_demo_refuse_bad_arguments_before_creating_their_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let map = small_map(d, "m.pfm");
+    let black = d.join("black.pfm");
+    envquad::io::write_pfm(&black, &envquad::image::RgbImage::new(64, 32)).unwrap();
+    let out = d.join("out");
+    let compare = |extra: &[&str]| {
+        let mut args = vec!["compare", "-q", "--out", s(&out), "--methods", "median-cut"];
+        args.extend(extra);
+        envquad(&args)
+    };
+    let m = s(&map);
+    let missing = d.join("missing.pfm");
+    assert_one_line_error(&compare(&["-n", "8", s(&missing)]), 5, &["missing.pfm"]);
+    assert_one_line_error(&compare(&["-n", "8", "--normals", "0", m]), 2, &["--normals"]);
+    assert_one_line_error(&compare(&["-n", "8", "--figure5", "4x3000", m]), 4, &["m.pfm", "--figure5", "N = 3000", "2048"]);
+    assert_one_line_error(&compare(&["-n", "3000", m]), 4, &["m.pfm", "N = 3000", "lit pixels (2048)"]);
+    assert_one_line_error(&compare(&["-n", "8", s(&black)]), 4, &["black.pfm", "the map is black"]);
+    let scene = format!("{},{m}", d.join("nomesh.obj").display());
+    assert_one_line_error(&compare(&["-n", "8", "--figure5", "none", "--render-scene", &scene, m]), 5, &["nomesh.obj"]);
+    assert_one_line_error(&compare(&["-n", "8", "--figure5", "none", "--render", "--spp", "0", m]), 2, &["--spp"]);
+    assert_one_line_error(&compare(&["-n", "8", "--figure5", "none", "--render", "--reference-rays", "0", m]), 2, &["--reference-rays"]);
+    assert!(!out.exists(), "compare created {out:?} before refusing");
+    let o = envquad(&["demo", "--quick", "-q", "--reference-rays", "0", "--out", s(&out)]);
+    assert_one_line_error(&o, 2, &["--reference-rays", "got 0"]);
+    assert!(!out.exists(), "demo created {out:?} before refusing");
+    // N above the lit pixels for some N only: those are skipped, the rest measured.
+    let o = compare(&["-n", "8,3000", "--figure5", "none", m]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let quality = std::fs::read_to_string(out.join("quality.csv")).unwrap();
+    assert_eq!(quality.lines().count(), 2, "header and N = 8: {quality}");
+    assert!(quality.lines().nth(1).unwrap().contains(",median-cut,8,"), "{quality}");
+}
+
+#[test]
 fn huge_or_unusable_picture_sizes_are_refused_up_front() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();

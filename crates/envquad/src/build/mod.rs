@@ -369,7 +369,9 @@ fn validate(p: &BuildParams) -> Result<()> {
 }
 
 /// Refuses a black map and `N` above the number of lit pixels (every light needs one).
-pub(crate) fn check_counts(map: &EnvMap, p: &BuildParams, total_mass: f64, lit_pixels: u64) -> Result<()> {
+/// Public so that callers running many builds (`envquad compare`, `bench`) can refuse such a
+/// map before the first output; `total_mass` and `lit_pixels` are a [`PixelField`]'s totals.
+pub fn check_counts(map: &EnvMap, p: &BuildParams, total_mass: f64, lit_pixels: u64) -> Result<()> {
     let ctx = || if map.source.file.is_empty() { "map".to_string() } else { map.source.file.clone() };
     if total_mass <= 0.0 {
         return Err(Error::invalid_input(ctx(), format!("the map is black (no pixel has positive {}); there is no light to place", p.norm.name())));
