@@ -4,12 +4,13 @@
 //! three of the 8192×4096 one).
 //! Figures are reported, never asserted.
 
-use crate::common::{load_embedded, loglog_slope, time_build, time_builds, upsampled_with_sun, write_text, MapOptions};
+use crate::common::{check_map_holds, check_outputs, load_embedded, loglog_slope, time_build, time_builds, upsampled_with_sun, write_text, MapOptions};
 use clap::Args;
 use envquad::build::{BuildParams, Method, Schedule, Steering};
 use envquad::envmap::EnvMap;
-use envquad::Result;
-use std::path::PathBuf;
+use envquad::envmap::Projection;
+use envquad::{Error, Result};
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 #[derive(Args)]
@@ -50,16 +51,45 @@ fn reset_peak_rss() -> bool {
     std::fs::write("/proc/self/clear_refs", "5").is_ok()
 }
 
+/// The largest N of the timing cases: every map needs at least this many lit pixels.
+const LARGEST_N: usize = 3000;
+
+/// Refuses, before the first line of the table, what would stop the benchmark half-way: a
+/// map with fewer than [`LARGEST_N`] lit pixels (or black), and — for the 8192×4096 run,
+/// which upsamples the first map as lat-long — a first map in another projection.
+fn check_maps(maps: &[EnvMap], large: bool) -> Result<()> {
+    for map in maps {
+        let total = envquad::build::PixelField::new(map, Default::default()).total;
+        check_map_holds(map, &total, LARGEST_N, "bench")?;
+    }
+    if let Some(first) = maps.first().filter(|m| large && m.projection != Projection::LatLong) {
+        return Err(Error::invalid_input(
+            first.source.file.clone(),
+            format!("the 8192x4096 run upsamples the first map as lat-long, but it is {}: convert it first or pass --no-large", first.projection.name()),
+        ));
+    }
+    Ok(())
+}
+
 pub fn run(a: BenchArgs) -> Result<()> {
+    if let Some(csv) = &a.figure3 {
+        let inputs: Vec<(&str, &Path)> = a.maps.iter().map(|m| ("a map", m.as_path())).collect();
+        check_outputs(&inputs, &[("--figure3", csv)])?;
+    }
     let mut maps = Vec::new();
+    let mut decoded = Vec::new();
     if a.maps.is_empty() {
         maps.push(load_embedded(&a.map_opts)?);
     }
     for p in &a.maps {
         let t = Instant::now();
         let m = envquad::envmap::load(p, &a.map_opts.load_options())?;
-        println!("decoded {} ({}x{}) in {:.3} s", p.display(), m.width(), m.height(), t.elapsed().as_secs_f64());
+        decoded.push(format!("decoded {} ({}x{}) in {:.3} s", p.display(), m.width(), m.height(), t.elapsed().as_secs_f64()));
         maps.push(m);
+    }
+    check_maps(&maps, !a.no_large)?;
+    for line in &decoded {
+        println!("{line}");
     }
     println!("threads: {} (rayon default)", rayon::current_num_threads());
     println!();

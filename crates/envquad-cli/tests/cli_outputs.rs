@@ -226,3 +226,18 @@ fn huge_or_unusable_picture_sizes_are_refused_up_front() {
     assert_one_line_error(&envquad(&args), 2, &["--exposure", "finite"]);
     assert!(!out.exists());
 }
+
+#[test]
+fn bench_refuses_a_map_too_small_and_a_bad_figure3_path_before_timing() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let map = small_map(d, "m.pfm");
+    let o = envquad(&["bench", s(&map), "--no-large", "--repeat", "1"]);
+    assert_one_line_error(&o, 4, &["m.pfm", "N = 3000", "lit pixels (2048)"]);
+    assert!(!stdout(&o).contains("| map |"), "the table was started: {}", stdout(&o));
+    let t = std::time::Instant::now();
+    let o = envquad(&["bench", "--no-large", "--repeat", "1", "--figure3", s(&d.join("nodir/f3.csv"))]);
+    assert_one_line_error(&o, 5, &["nodir/f3.csv", "does not exist"]);
+    assert!(stdout(&o).is_empty(), "{}", stdout(&o));
+    assert!(t.elapsed().as_secs() < 20, "bench ran before checking --figure3");
+}
