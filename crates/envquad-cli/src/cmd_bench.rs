@@ -15,7 +15,9 @@ use std::time::Instant;
 
 #[derive(Args)]
 pub struct BenchArgs {
-    /// 1024×512 lat-long maps to time [default: the embedded map].
+    /// Maps to time, each with at least 3000 lit pixels; the first, lat-long, is also upsampled
+    /// for the 8192×4096 run (1024×512 maps give the figures in docs/PERFORMANCE.md)
+    /// [default: the embedded map].
     pub maps: Vec<PathBuf>,
     /// Builds per timing (median, fastest and slowest are reported; at most 3 of the 8192×4096 map).
     #[arg(long, default_value_t = 3)]
