@@ -53,15 +53,27 @@ pub fn write_rule_file(path: &Path, set: &RuleSet) -> Result<()> {
     crate::io::write_atomically(path, |w| w.write_all(text.as_bytes()))
 }
 
-/// Reads and validates a rule file.
+/// The method names a rule file may record (`method.name`): the builders of `envquad::build`.
+pub const METHOD_NAMES: [&str; 5] = ["incremental", "lloyd", "interleaved", "median-cut", "variance-min"];
+
+/// Relative tolerance of `Σ weight = total` per channel: the sums of up to millions of
+/// non-negative `f64` terms agree to ~1e-13 relative however they are ordered, so 1e-9 only
+/// refuses weights that do not describe the map's total.
+pub const SUM_REL_TOLERANCE: f64 = 1e-9;
+
+/// Reads and validates a rule file. A file that is not UTF-8 text (an image, say) is an
+/// [`Error::Format`] saying that it is not a rule file; a leading UTF-8 byte-order mark is
+/// skipped (editors on Windows write one).
 pub fn read_rule_file(path: &Path) -> Result<RuleSet> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let text = String::from_utf8(bytes).map_err(|_| Error::format(path, "not a rule file (JSON): the file is binary, not UTF-8 text"))?;
     rule_from_json(&text).map_err(|m| Error::format(path, m))
 }
 
 /// Parses and validates a rule document; the error is a one-line description.
 pub fn rule_from_json(text: &str) -> std::result::Result<RuleSet, String> {
-    let doc: Value = serde_json::from_str(text).map_err(|e| format!("not valid JSON: {e}"))?;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let doc: Value = serde_json::from_str(text).map_err(|e| format!("not valid JSON, so not a rule file: {e}"))?;
     let obj = doc.as_object().ok_or("not a JSON object")?;
     let format = obj.get("format").and_then(Value::as_str).ok_or("missing field 'format'")?;
     if format != FORMAT_NAME {
@@ -74,8 +86,13 @@ pub fn rule_from_json(text: &str) -> std::result::Result<RuleSet, String> {
     }
     let source: RuleSource = serde_json::from_value(obj.get("source").ok_or("missing field 'source'")?.clone())
         .map_err(|e| format!("bad 'source': {e}"))?;
+    check_source(&source)?;
     let method = obj.get("method").and_then(Value::as_object).ok_or("missing or non-object field 'method'")?.clone();
+    check_method_name(&method)?;
     let total_rgb = rgb(obj.get("total").ok_or("missing field 'total'")?, "total")?;
+    if total_rgb.iter().any(|&t| t < 0.0) {
+        return Err(format!("total: negative {total_rgb:?}"));
+    }
     let rules_v = obj.get("rules").and_then(Value::as_array).ok_or("missing or non-array field 'rules'")?;
     if rules_v.is_empty() {
         return Err("'rules' is empty".into());
@@ -98,8 +115,71 @@ pub fn rule_from_json(text: &str) -> std::result::Result<RuleSet, String> {
             Some(c)
         }
     };
+    check_method_counts(&method, n, rules.len())?;
+    for (j, r) in rules.iter().enumerate() {
+        check_sum(r, total_rgb, &format!("rules[{j}]"))?;
+    }
+    if let Some(c) = &composite {
+        check_sum(c, total_rgb, "composite")?;
+    }
     let stats = obj.get("stats").and_then(Value::as_object).cloned().unwrap_or_default();
     Ok(RuleSet { source, method, total_rgb, rules, composite, stats })
+}
+
+/// `source.up` is one of the two up axes, `source.projection` a projection envquad knows:
+/// any other value would make the rule's map ambiguous.
+fn check_source(s: &RuleSource) -> std::result::Result<(), String> {
+    if s.up != "y" && s.up != "z" {
+        return Err(format!("source.up: '{}' is not an up axis (expected 'y' or 'z')", s.up));
+    }
+    if crate::envmap::Projection::parse(&s.projection).is_err() {
+        return Err(format!("source.projection: unknown projection '{}' (expected one of latlong, cube, hcross, vcross, angular, mirrorball)", s.projection));
+    }
+    if !s.rotate_deg.is_finite() {
+        return Err(format!("source.rotate_deg: {} is not a finite number of degrees", s.rotate_deg));
+    }
+    Ok(())
+}
+
+/// `method.name` names one of envquad's builders ([`METHOD_NAMES`]).
+fn check_method_name(method: &Map<String, Value>) -> std::result::Result<(), String> {
+    let name = method.get("name").ok_or("method: missing field 'name'")?;
+    match name.as_str() {
+        Some(n) if METHOD_NAMES.contains(&n) => Ok(()),
+        _ => Err(format!("method.name: unknown method {name} (expected one of {})", METHOD_NAMES.join(", "))),
+    }
+}
+
+/// `method.n` and `method.m`, where present, are the lights per rule and the number of rules.
+fn check_method_counts(method: &Map<String, Value>, n: usize, m: usize) -> std::result::Result<(), String> {
+    for (key, actual, what) in [("n", n, "lights per rule"), ("m", m, "rules")] {
+        if let Some(v) = method.get(key) {
+            if v.as_u64() != Some(actual as u64) {
+                return Err(format!("method.{key}: {v}, but the file has {actual} {what}"));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `Σ weight = total` in every channel (FORMAT.md's invariant, which readers rely on), to
+/// [`SUM_REL_TOLERANCE`] relative; a sum that overflows is refused as well.
+fn check_sum(rule: &Rule, total: [f64; 3], what: &str) -> std::result::Result<(), String> {
+    let sum = rule.total_rgb();
+    if sum.iter().any(|s| !s.is_finite()) {
+        return Err(format!("{what}: Σ weight {sum:?} is not finite (the weights overflow)"));
+    }
+    for c in 0..3 {
+        // The tiny absolute term lets a black channel (total 0, weights 0) pass, nothing more.
+        if (sum[c] - total[c]).abs() > SUM_REL_TOLERANCE * total[c] + 1e-300 {
+            let rel = if total[c] > 0.0 { format!("relative error {:.1e}", (sum[c] - total[c]).abs() / total[c]) } else { "but 'total' is 0 there".into() };
+            return Err(format!(
+                "{what}: Σ weight {sum:?} differs from 'total' {total:?} in channel {} ({rel}; the weights must partition the map's total)",
+                ["R", "G", "B"][c]
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn rgb(v: &Value, what: &str) -> std::result::Result<[f64; 3], String> {
@@ -182,6 +262,16 @@ mod tests {
             (Box::new(|v: &mut Value| { v["rules"][0]["lights"][1].as_object_mut().unwrap().remove("weight"); }), "rules[0].lights[1]: missing field 'weight'"),
             (Box::new(|v: &mut Value| { v["rules"][0]["lights"][0]["direction"] = json!([1.0, 1.0, 0.0]); }), "not a unit vector"),
             (Box::new(|v: &mut Value| { v["total"] = json!([1.0, 2.0]); }), "'total' has 2 entries"),
+            (Box::new(|v: &mut Value| { v["source"]["up"] = json!("x"); }), "source.up: 'x' is not an up axis"),
+            (Box::new(|v: &mut Value| { v["source"]["projection"] = json!("bogus"); }), "source.projection: unknown projection 'bogus'"),
+            (Box::new(|v: &mut Value| { v["method"]["name"] = json!("magic"); }), "method.name: unknown method \"magic\""),
+            (Box::new(|v: &mut Value| { v["method"].as_object_mut().unwrap().remove("name"); }), "method: missing field 'name'"),
+            (Box::new(|v: &mut Value| { v["method"]["n"] = json!(3); }), "method.n: 3, but the file has 2 lights per rule"),
+            (Box::new(|v: &mut Value| { v["method"]["m"] = json!(16); }), "method.m: 16, but the file has 1 rules"),
+            (Box::new(|v: &mut Value| { v["total"] = json!([3.0, 1.5, 0.8]); }), "rules[0]: Σ weight [3.0, 1.5, 0.75] differs from 'total' [3.0, 1.5, 0.8] in channel B"),
+            (Box::new(|v: &mut Value| { v["total"] = json!([0.0, 0.0, 0.0]); }), "in channel R (but 'total' is 0 there"),
+            (Box::new(|v: &mut Value| { v["rules"][0]["lights"][0]["weight"] = json!([1e308, 0.5, 0.25]); v["rules"][0]["lights"][1]["weight"] = json!([1e308, 1.0, 0.5]); }), "rules[0]: Σ weight [inf, 1.5, 0.75] is not finite"),
+            (Box::new(|v: &mut Value| { v["total"] = json!([-3.0, 1.5, 0.75]); }), "total: negative"),
         ];
         for (mutate, expect) in cases {
             let mut v = good.clone();
@@ -190,5 +280,36 @@ mod tests {
             assert!(err.contains(expect), "expected '{expect}' in '{err}'");
         }
         assert!(rule_from_json("{").unwrap_err().contains("not valid JSON"));
+    }
+
+    #[test]
+    fn sums_within_the_tolerance_pass_and_a_bom_is_skipped() {
+        let mut v: Value = serde_json::from_str(&rule_to_json(&sample())).unwrap();
+        // 3e-10 relative: rounding of a long sum, accepted; 3e-9: refused.
+        v["total"] = json!([3.0 * (1.0 + 3e-10), 1.5, 0.75]);
+        assert_eq!(rule_from_json(&v.to_string()).unwrap().total_rgb[0], 3.0 * (1.0 + 3e-10));
+        v["total"] = json!([3.0 * (1.0 + 3e-9), 1.5, 0.75]);
+        assert!(rule_from_json(&v.to_string()).unwrap_err().contains("relative error 3.0e-9"));
+        // A black channel: total 0, every weight 0.
+        let mut black = sample();
+        for l in &mut black.rules[0].lights {
+            l.weight_rgb[2] = 0.0;
+        }
+        black.total_rgb[2] = 0.0;
+        assert_eq!(rule_from_json(&rule_to_json(&black)).unwrap(), black);
+        let with_bom = format!("\u{feff}{}", rule_to_json(&sample()));
+        assert_eq!(rule_from_json(&with_bom).unwrap(), sample());
+    }
+
+    #[test]
+    fn a_binary_file_is_not_a_rule_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("img.pfm");
+        std::fs::write(&p, [b'P', b'F', b'\n', 0xff, 0xfe, 0x00, 0x80]).unwrap();
+        let e = read_rule_file(&p).unwrap_err().to_string();
+        assert!(e.contains("img.pfm: not a rule file (JSON)"), "{e}");
+        let bom = dir.path().join("bom.json");
+        std::fs::write(&bom, format!("\u{feff}{}", rule_to_json(&sample()))).unwrap();
+        assert_eq!(read_rule_file(&bom).unwrap(), sample());
     }
 }
