@@ -190,3 +190,26 @@ fn degenerate_and_nan_triangles_are_skipped_and_counted() {
     let out = render(&scene, &accel, &rqmc, &map, &settings(2, 1), None).unwrap();
     assert!(out.image.data.iter().all(|p| p.iter().all(|v| v.is_finite() && *v >= 0.0)));
 }
+
+#[test]
+fn a_mesh_of_only_non_finite_or_overflowing_triangles_is_refused() {
+    let tri = |p: [Vec3; 3]| TriangleMesh { positions: p.to_vec(), triangles: vec![[0, 1, 2]] };
+    let nan = tri([Vec3::new(f64::NAN, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0)]);
+    // Finite in f64, but beyond single precision (a scene's scale = 1e300): overflowing, not degenerate.
+    let huge = tri([Vec3::new(0.0, 0.0, 0.0), Vec3::new(1e300, 0.0, 0.0), Vec3::new(0.0, 1e300, 0.0)]);
+    for (name, mesh) in [("nan.obj", nan), ("huge.obj", huge)] {
+        let mut scene = occluder_scene(4, 3);
+        scene.meshes.push(MeshInstance { name: name.into(), mesh, albedo: [0.5; 3], smooth_normals: true });
+        let e = SceneAccel::build(&scene).err().expect("refused").to_string();
+        assert!(e.starts_with(&format!("{name}: none of its 1 triangle(s) can be rendered: non-finite or overflowing")), "{e}");
+    }
+    // Beside a usable triangle the overflowing one is skipped and counted as non-finite.
+    let mesh = TriangleMesh {
+        positions: vec![Vec3::new(0.0, 0.5, 0.0), Vec3::new(0.5, 0.5, 0.0), Vec3::new(0.0, 0.5, 0.5), Vec3::new(1e300, 0.0, 0.0)],
+        triangles: vec![[0, 1, 2], [0, 1, 3]],
+    };
+    let mut scene = occluder_scene(4, 3);
+    scene.meshes.push(MeshInstance { name: "mixed".into(), mesh, albedo: [0.5; 3], smooth_normals: true });
+    let st = SceneAccel::build(&scene).unwrap().stats();
+    assert_eq!((st.skipped_nonfinite, st.skipped_degenerate), (1, 0), "{st:?}");
+}

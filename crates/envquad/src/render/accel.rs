@@ -6,7 +6,7 @@
 //! double or in single precision) or have a non-finite vertex are left out of the BVH and
 //! counted in [`AccelStats`]; they are never an error.
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::scene::{GroundPlane, Scene};
 use crate::sphere::Vec3;
 use glam::Vec3A;
@@ -81,6 +81,32 @@ pub struct SceneAccel {
     stats: AccelStats,
 }
 
+/// Why a triangle is left out of the BVH.
+enum Skip {
+    /// A vertex is NaN or infinite, or the triangle overflows: a vertex beyond single
+    /// precision (the BVH's) or an edge cross product beyond `f64`.
+    NonFinite,
+    /// Zero area, in double or in single precision.
+    Degenerate,
+}
+
+/// The unit geometric normal of a triangle the BVH can hold.
+fn triangle_normal([a, b, c]: [Vec3; 3]) -> std::result::Result<Vec3, Skip> {
+    let (a32, b32, c32) = (v3a(a), v3a(b), v3a(c));
+    if !(a.is_finite() && b.is_finite() && c.is_finite() && a32.is_finite() && b32.is_finite() && c32.is_finite()) {
+        return Err(Skip::NonFinite);
+    }
+    let n = (b - a).cross(c - a);
+    let ng32 = (a32 - b32).cross(c32 - a32);
+    if !(n.is_finite() && ng32.is_finite()) {
+        return Err(Skip::NonFinite);
+    }
+    match n.try_normalized() {
+        Some(normal) if ng32.length_squared() > 0.0 => Ok(normal),
+        _ => Err(Skip::Degenerate),
+    }
+}
+
 #[inline]
 fn v3a(v: Vec3) -> Vec3A {
     Vec3A::new(v.x as f32, v.y as f32, v.z as f32)
@@ -104,24 +130,23 @@ impl SceneAccel {
                 normals.extend(std::iter::repeat_n(Vec3::ZERO, inst.mesh.positions.len()));
             }
             materials.push(Material { albedo: inst.albedo, smooth: inst.smooth_normals });
+            let (used_before, nonfinite_before) = (faces.len(), stats.skipped_nonfinite);
             for t in &inst.mesh.triangles {
                 stats.triangles += 1;
-                let [a, b, c] = t.map(|i| inst.mesh.positions[i as usize]);
-                if !(a.is_finite() && b.is_finite() && c.is_finite()) {
-                    stats.skipped_nonfinite += 1;
-                    continue;
+                match triangle_normal(t.map(|i| inst.mesh.positions[i as usize])) {
+                    Ok(normal) => faces.push(Face { vertices: t.map(|i| i + base), mesh: mi as u32, normal }),
+                    Err(Skip::NonFinite) => stats.skipped_nonfinite += 1,
+                    Err(Skip::Degenerate) => stats.skipped_degenerate += 1,
                 }
-                let n = (b - a).cross(c - a);
-                let ng32 = (v3a(a) - v3a(b)).cross(v3a(c) - v3a(a));
-                let Some(normal) = n.try_normalized() else {
-                    stats.skipped_degenerate += 1;
-                    continue;
+            }
+            let (count, nonfinite) = (inst.mesh.triangles.len(), stats.skipped_nonfinite - nonfinite_before);
+            if count > 0 && faces.len() == used_before {
+                let why = if nonfinite == count {
+                    "non-finite or overflowing vertices (NaN, Inf, or beyond single precision after the scene's transform)".to_string()
+                } else {
+                    format!("{nonfinite} with non-finite or overflowing vertices, {} degenerate (zero area)", count - nonfinite)
                 };
-                if !(ng32.length_squared() > 0.0 && ng32.is_finite()) {
-                    stats.skipped_degenerate += 1;
-                    continue;
-                }
-                faces.push(Face { vertices: t.map(|i| i + base), mesh: mi as u32, normal });
+                return Err(Error::invalid_input(&inst.name, format!("none of its {count} triangle(s) can be rendered: {why}")));
             }
         }
         stats.triangles_used = faces.len();
