@@ -1,8 +1,10 @@
-//! `envquad convert IN OUT --to latlong --width W`: energy-preserving reprojection.
+//! `envquad convert IN OUT --to latlong --width W`: energy-preserving reprojection. With
+//! `--up z` or `--rotate D` the output is the input seen in the canonical frame (the map a
+//! renderer without those options would need).
 
 use crate::common::{load_map, MapOptions};
 use clap::Args;
-use envquad::envmap::Projection;
+use envquad::envmap::{ConvertOptions, Projection};
 use envquad::Result;
 use std::path::PathBuf;
 
@@ -25,12 +27,15 @@ pub struct ConvertArgs {
 pub fn run(a: ConvertArgs) -> Result<()> {
     let map = load_map(Some(&a.input), &a.map_opts)?;
     let width = a.width.unwrap_or_else(|| default_width(a.to, map.width() * map.height()));
-    let out = envquad::envmap::convert(&map, a.to, width)?;
+    // --up/--rotate: the output is the input seen in the canonical frame (README "Conventions").
+    let to_world = !map.world_from_env.is_identity();
+    let out = envquad::envmap::convert_with(&map, a.to, width, &ConvertOptions { to_world, ..Default::default() })?;
     envquad::io::write_image(&a.output, &out.image)?;
     let (t0, t1) = (map.total_rgb(), out.total_rgb());
     let rel = |c: usize| if t0[c] > 0.0 { (t1[c] - t0[c]) / t0[c] * 100.0 } else { 0.0 };
+    let frame = if to_world { format!(", in the canonical frame: up {} read as +Y, rotated {}° about +Y", map.world_from_env.up.name(), map.world_from_env.rotate_deg) } else { String::new() };
     println!(
-        "wrote {} ({} {}x{}); total ∫ L dω changed by {:+.3}% / {:+.3}% / {:+.3}% (R/G/B)",
+        "wrote {} ({} {}x{}{frame}); total ∫ L dω changed by {:+.3}% / {:+.3}% / {:+.3}% (R/G/B)",
         a.output.display(),
         a.to.name(),
         out.width(),

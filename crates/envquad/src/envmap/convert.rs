@@ -24,13 +24,15 @@
 //! pixel; a 1024×512 lat-long → cube 256 takes ~3.4 M sub-samples, 0.6 s on one core of the
 //! (shared, loaded) development machine. Rows of the output run in parallel (rayon).
 //!
-//! The output keeps the input's `world_from_env`: both are in the same map frame.
+//! The output keeps the input's `world_from_env`: both are in the same map frame — unless
+//! [`ConvertOptions::to_world`] asks for the input seen in the canonical frame (`envquad
+//! convert --rotate/--up`), which only changes the directions looked up.
 
 use super::cube::{layout, CubeFace, CubeLayout};
 use super::{angular, EnvMap, Projection};
 use crate::error::Result;
 use crate::image::RgbImage;
-use crate::sphere::{uv_from_direction, Vec3};
+use crate::sphere::{uv_from_direction, Vec3, WorldFromEnv};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
@@ -58,11 +60,16 @@ pub struct ConvertOptions {
     pub max_subsamples_per_axis: usize,
     /// The reconstruction of the input between pixel centres.
     pub filter: Filter,
+    /// Resample into the canonical frame: the output is the input seen through its
+    /// `world_from_env` (`--up`, `--rotate`), and its own `world_from_env` is the identity.
+    /// When false (default), the output stays in the input's own frame and keeps its
+    /// `world_from_env`.
+    pub to_world: bool,
 }
 
 impl Default for ConvertOptions {
     fn default() -> Self {
-        ConvertOptions { supersampling: 2.0, max_subsamples_per_axis: 16, filter: Filter::CubicBSpline }
+        ConvertOptions { supersampling: 2.0, max_subsamples_per_axis: 16, filter: Filter::CubicBSpline, to_world: false }
     }
 }
 
@@ -77,7 +84,7 @@ pub fn convert(map: &EnvMap, to: Projection, width: usize) -> Result<EnvMap> {
 /// [`convert`] with explicit options.
 pub fn convert_with(map: &EnvMap, to: Projection, width: usize, opts: &ConvertOptions) -> Result<EnvMap> {
     let height = to.height_for_width(width)?;
-    let sampler = Sampler::new(map, opts.filter);
+    let sampler = Sampler { frame: opts.to_world.then_some(map.world_from_env), ..Sampler::new(map, opts.filter) };
     let supersampling = opts.supersampling.max(1.0);
     let nmax = opts.max_subsamples_per_axis.max(1);
     let mut data = vec![[0.0f32; 3]; width * height];
@@ -89,7 +96,7 @@ pub fn convert_with(map: &EnvMap, to: Projection, width: usize, opts: &ConvertOp
     Ok(EnvMap {
         image: RgbImage::from_data(width, height, data),
         projection: to,
-        world_from_env: map.world_from_env,
+        world_from_env: if opts.to_world { WorldFromEnv::default() } else { map.world_from_env },
         source: map.source.clone(),
     })
 }
@@ -184,11 +191,20 @@ struct Sampler<'a> {
     map: &'a EnvMap,
     cube: Option<&'static CubeLayout>,
     filter: Filter,
+    /// When set, the directions asked for are canonical and are taken into the map's own
+    /// frame first ([`ConvertOptions::to_world`]).
+    frame: Option<WorldFromEnv>,
 }
 
 impl<'a> Sampler<'a> {
     fn new(map: &'a EnvMap, filter: Filter) -> Self {
-        Sampler { map, cube: layout(map.projection), filter }
+        Sampler { map, cube: layout(map.projection), filter, frame: None }
+    }
+
+    /// `d` in the input map's own frame.
+    #[inline]
+    fn to_input(&self, d: Vec3) -> Vec3 {
+        self.frame.map_or(d, |f| f.apply_inverse(d))
     }
 
     /// The four pixel indices around continuous index `f` (pixel centres at integers)
@@ -213,6 +229,7 @@ impl<'a> Sampler<'a> {
     /// The distance between two nearby directions in input pixels, `max(|Δx|, |Δy|)`, or
     /// `None` where that is not meaningful (different cube faces, near a disc's rim).
     fn input_pixel_distance(&self, a: Vec3, b: Vec3) -> Option<f64> {
+        let (a, b) = (self.to_input(a), self.to_input(b));
         let (w, h) = (self.map.width(), self.map.height());
         let p = self.map.projection;
         let (ax, ay) = p.direction_to_pixel(w, h, a);
@@ -247,6 +264,7 @@ impl<'a> Sampler<'a> {
 
     /// The smallest angular extent (radians) of an input pixel near direction `d`.
     fn min_extent_rad(&self, d: Vec3) -> f64 {
+        let d = self.to_input(d);
         let (w, h) = (self.map.width() as f64, self.map.height() as f64);
         match self.map.projection {
             Projection::LatLong => {
@@ -281,6 +299,7 @@ impl<'a> Sampler<'a> {
     /// The input's radiance in map-frame direction `d`, reconstructed with the cubic
     /// B-spline (see [`bspline3`]) over the 4×4 pixels around it.
     fn sample(&self, d: Vec3) -> [f32; 3] {
+        let d = self.to_input(d);
         let (w, h) = (self.map.width(), self.map.height());
         match self.map.projection {
             Projection::LatLong => {
