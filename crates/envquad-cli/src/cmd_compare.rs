@@ -387,7 +387,7 @@ fn figure6_tables(a: &CompareArgs, specs: Vec<SceneSpec>, (width, height): (usiz
     for (mesh_path, map_path, z_up) in specs {
         let map = match &map_path {
             Some(p) => envquad::envmap::load(p, &Default::default())?,
-            None => load_embedded(&MapOptions { projection: None, up: Default::default(), rotate_deg: 0.0, zero_nonfinite: false, rgbe: "radiance".into() })?,
+            None => load_embedded(&MapOptions::default())?,
         };
         let (mesh, mesh_name) = match &mesh_path {
             Some(p) => {

@@ -69,7 +69,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
     std::fs::create_dir_all(&a.out).map_err(|e| Error::io(&a.out, e))?;
     let path = |f: &str| a.out.join(f);
 
-    let map = load_embedded(&MapOptions { projection: None, up: Default::default(), rotate_deg: 0.0, zero_nonfinite: false, rgbe: "radiance".into() })?;
+    let map = load_embedded(&MapOptions::default())?;
     let mesh = embedded_mesh()?;
     let scene = Scene::framed(mesh, EMBEDDED_MESH_NAME, &FramingOptions { width, height, ..Default::default() })?;
     let accel = SceneAccel::build(&scene)?;

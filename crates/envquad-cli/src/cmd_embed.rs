@@ -2,10 +2,10 @@
 //! rule in its header (attribute `envquadRule`), readable by `envquad export` and by
 //! `envquad::export::read_embedded_rule`.
 
+use crate::common::{check_rule_for_map, load_map, MapOptions};
 use clap::Args;
-use envquad::envmap::{self, LoadOptions, Projection};
-use envquad::export::{embed::check_rule_fits_map, embed_rule, EMBED_ATTRIBUTE};
-use envquad::io::{NonFinitePolicy, ReadOptions, RgbeConvention};
+use envquad::envmap::Projection;
+use envquad::export::{embed_rule, EMBED_ATTRIBUTE};
 use envquad::{Error, Result};
 use std::path::PathBuf;
 
@@ -24,10 +24,11 @@ pub struct EmbedArgs {
     /// Set NaN/Inf pixels to zero (and count them) instead of refusing the map.
     #[arg(long)]
     pub zero_nonfinite: bool,
-    /// RGBE mantissa decoding for Radiance .hdr: radiance = (m+0.5)·2^(e−136), truncate = m·2^(e−136).
-    #[arg(long, default_value = "radiance", value_parser = ["radiance", "truncate"])]
-    pub rgbe: String,
-    /// Embed even if the rule records a different map size.
+    /// RGBE mantissa decoding for Radiance .hdr: radiance = (m+0.5)·2^(e−136), truncate = m·2^(e−136)
+    /// [default: the rule's recorded decoding, else radiance].
+    #[arg(long, value_parser = ["radiance", "truncate"])]
+    pub rgbe: Option<String>,
+    /// Embed even if the rule records a different map (size, projection, total ∫ L dω).
     #[arg(long)]
     pub force: bool,
     /// No summary line.
@@ -45,13 +46,12 @@ pub fn run(a: EmbedArgs) -> Result<()> {
         return Err(Error::unsupported(&a.output, "the map with its rule is an OpenEXR file: give -o a name ending in .exr"));
     }
     let set = envquad::rule::read_rule_file(&a.rule)?;
-    let read = ReadOptions {
-        nonfinite: if a.zero_nonfinite { NonFinitePolicy::Zero } else { NonFinitePolicy::Error },
-        rgbe: if a.rgbe == "truncate" { RgbeConvention::Truncate } else { RgbeConvention::Radiance },
-    };
-    let map = envmap::load(&a.map, &LoadOptions { projection: a.projection, read, ..LoadOptions::default() })?;
+    // The pixels written do not depend on the orientation: read the map in the rule's, so
+    // that only the size, projection and total are compared.
+    let opts = MapOptions { projection: a.projection, up: None, rotate_deg: None, zero_nonfinite: a.zero_nonfinite, rgbe: a.rgbe.clone() };
+    let map = load_map(Some(&a.map), &opts.or_rule_source(&set.source))?;
     if !a.force {
-        if let Err(Error::InvalidInput { context, message }) = check_rule_fits_map(&set, map.width(), map.height(), &a.map.display().to_string()) {
+        if let Err(Error::InvalidInput { context, message }) = check_rule_for_map(&map, &set, &a.rule) {
             return Err(Error::invalid_input(context, format!("{message} (pass --force to embed it anyway)")));
         }
     }

@@ -1,18 +1,18 @@
 //! `envquad eval MAP RULE [--json]`: the same metrics for every method (`envquad::eval`).
 
-use crate::common::{load_map, MapOptions};
+use crate::common::{load_map, read_rule, MapOptions};
 use clap::Args;
 use envquad::eval::{evaluate, EvalOptions};
-use envquad::sphere::UpAxis;
 use envquad::Result;
 use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct EvalArgs {
-    /// The map the rule was built for. It is loaded with the rule's recorded --rotate and
-    /// --up unless other values are given (a mismatch is an error).
+    /// The map the rule was built for. It is loaded with the rule's recorded --rotate, --up
+    /// and --rgbe unless other values are given (a size, projection or orientation mismatch
+    /// is an error; a total ∫ L dω other than the rule's, a warning).
     pub map: PathBuf,
-    /// The rule file.
+    /// The rule file, or a map written by `envquad embed` (its embedded rule is used).
     pub rule: PathBuf,
     /// Spherical Fibonacci normals for the irradiance error.
     #[arg(long, default_value_t = 4096)]
@@ -31,14 +31,15 @@ pub struct EvalArgs {
 }
 
 pub fn run(mut a: EvalArgs) -> Result<()> {
-    let set = envquad::rule::read_rule_file(&a.rule)?;
-    if a.map_opts.rotate_deg == 0.0 && a.map_opts.up == UpAxis::Y {
-        a.map_opts.rotate_deg = set.source.rotate_deg;
-        a.map_opts.up = UpAxis::parse(&set.source.up).unwrap_or_default();
-    }
+    let set = read_rule(&a.rule)?;
+    a.map_opts = a.map_opts.or_rule_source(&set.source);
     let map = load_map(Some(&a.map), &a.map_opts)?;
     let opts = EvalOptions { normals: a.normals, voronoi: !a.no_voronoi, threads: a.threads };
     let e = evaluate(&map, &set, &opts)?;
+    // A measuring tool: say that the weights describe another map, and measure anyway.
+    if let Some(why) = envquad::eval::total_mismatch(&map, &set)? {
+        eprintln!("envquad: warning: {}: {why}", a.rule.display());
+    }
     if a.json {
         let mut v = serde_json::to_value(&e).expect("evaluation serializes");
         let o = v.as_object_mut().expect("object");

@@ -4,17 +4,15 @@
 //! (tone-mapped) and OUT.json (settings and statistics), each atomically, and prints one
 //! line of statistics. Formats and methods: docs/RENDER.md.
 
-use crate::common::{load_embedded, show_progress, write_text, MapOptions};
+use crate::common::{check_rule_for_map, load_map, read_rule, recorded_rgbe, show_progress, write_text, MapOptions};
 use clap::Args;
-use envquad::envmap::{self, EnvMap, LoadOptions, Projection};
 use envquad::image::RgbImage;
 use envquad::render::{
     auto_exposure_stops, build_rule_for, compare, make_lighting, render, Background, ImageError, RenderMethod, RenderOutput, RenderSettings,
     RqmcSampling, SceneAccel, DEFAULT_INTERLEAVED_RULES, REFERENCE_SHADOW_RAYS,
 };
-use envquad::rule::RuleSet;
 use envquad::scene::{load_mesh, FramingOptions, Scene, SceneDescription, Transform, DEFAULT_RESOLUTION};
-use envquad::sphere::{UpAxis, Vec3};
+use envquad::sphere::Vec3;
 use envquad::{Error, Result};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -30,32 +28,28 @@ pub struct RenderArgs {
     /// Up axis of the --mesh file (z: a Z-up mesh is turned to +Y up).
     #[arg(long, default_value = "y", value_parser = ["y", "z"])]
     pub mesh_up: String,
-    /// The environment map [default: the scene file's, else the embedded map].
+    /// The environment map [default: the scene file's, else the embedded map]. --rotate,
+    /// --up and --projection default to the scene file's [environment] values.
     #[arg(long)]
     pub env: Option<PathBuf>,
-    /// Rotate the map about +Y by this many degrees [default: the scene file's, else 0].
-    #[arg(long = "rotate", allow_negative_numbers = true)]
-    pub rotate_deg: Option<f64>,
-    /// Up axis of the map's frame [default: the scene file's, else y].
-    #[arg(long, value_parser = ["y", "z"])]
-    pub up: Option<String>,
-    /// Projection of the map [default: the scene file's, else detected].
-    #[arg(long)]
-    pub projection: Option<String>,
+    /// How to read the map (as for `envquad build`).
+    #[command(flatten)]
+    pub map_opts: MapOptions,
     /// Rule file for the quad methods [default: the scene file's, else one is built on the
     /// fly: N = --shadow-rays lights, M = --rules separate rules for quad-interleaved].
     #[arg(long)]
     pub rule: Option<PathBuf>,
     /// quad (one rule, Eq. 2), quad-perturbed (§4.1), quad-interleaved (§4.2), rqmc (the
-    /// paper's baseline), reference (rqmc, env sampling, 256 shadow rays per eye ray)
-    /// [default: the scene file's, else quad-interleaved].
+    /// paper's baseline), reference (rqmc, env sampling, 256 shadow rays per eye ray unless
+    /// --shadow-rays is given) [default: the scene file's, else quad-interleaved].
     #[arg(long, value_parser = ["quad", "quad-perturbed", "quad-interleaved", "rqmc", "reference"])]
     pub method: Option<String>,
     /// Eye rays per pixel, stratified jittered [default: the scene file's, else 16].
     #[arg(long)]
     pub spp: Option<usize>,
     /// Shadow rays per eye ray: S for rqmc/reference, N for a rule built on the fly
-    /// [default: the scene file's, else 32; 256 for reference].
+    /// [default: the scene file's [render] shadow_rays, else 32; for reference always 256
+    /// (the scene file's value does not apply to it)].
     #[arg(long)]
     pub shadow_rays: Option<usize>,
     /// Separate rules M of an interleaved rule built on the fly.
@@ -119,15 +113,27 @@ pub fn check_output(path: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Checks that a rule was built for the map's orientation.
-pub fn check_rule_matches_map(rule: &RuleSet, rule_path: &Path, map: &EnvMap) -> Result<()> {
-    if let Some(why) = rule.source.orientation_mismatch(&map.world_from_env) {
-        return Err(Error::invalid_input(
-            rule_path.display().to_string(),
-            format!("{why}: pass the same --rotate/--up (or scene values) as for `envquad build`"),
-        ));
+/// Shadow rays per eye ray: `--shadow-rays`, else the scene's `[render] shadow_rays`, else
+/// 32 — except that `reference` takes only `--shadow-rays` and is otherwise 256
+/// ([`REFERENCE_SHADOW_RAYS`]): a scene's value is tuned for the methods it compares, and
+/// a reference that took it would silently be as noisy as they are.
+pub fn shadow_rays_for(method: RenderMethod, flag: Option<usize>, scene: Option<usize>) -> usize {
+    match (method, flag) {
+        (_, Some(r)) => r,
+        (RenderMethod::Reference, None) => REFERENCE_SHADOW_RAYS,
+        (_, None) => scene.unwrap_or(32),
     }
-    Ok(())
+}
+
+/// The map options of a render: the flags, else the scene file's `[environment]` values.
+fn map_options(flags: &MapOptions, env: Option<&envquad::scene::EnvironmentDesc>) -> MapOptions {
+    let mut o = flags.clone();
+    if let Some(e) = env {
+        o.up = o.up.or(Some(e.up));
+        o.rotate_deg = o.rotate_deg.or(Some(e.rotate_deg));
+        o.projection = o.projection.or(e.projection);
+    }
+    o
 }
 
 /// Writes OUT.exr, OUT.png (at `exposure` stops) and OUT.json; returns the PNG and JSON paths.
@@ -214,7 +220,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
     if spp == 0 {
         return Err(Error::invalid_argument("--spp must be at least 1"));
     }
-    let shadow_rays = a.shadow_rays.or(defaults.shadow_rays).unwrap_or(if method == RenderMethod::Reference { REFERENCE_SHADOW_RAYS } else { 32 });
+    let shadow_rays = shadow_rays_for(method, a.shadow_rays, defaults.shadow_rays);
     if shadow_rays == 0 {
         return Err(Error::invalid_argument("--shadow-rays must be at least 1"));
     }
@@ -242,35 +248,30 @@ pub fn run(a: RenderArgs) -> Result<()> {
 
     // Map.
     let env_desc = desc.as_ref().and_then(|d| d.environment.clone());
-    let up = match a.up.as_deref() {
-        Some("z") => UpAxis::Z,
-        Some(_) => UpAxis::Y,
-        None => env_desc.as_ref().map_or(UpAxis::Y, |e| e.up),
-    };
-    let rotate_deg = a.rotate_deg.or(env_desc.as_ref().map(|e| e.rotate_deg)).unwrap_or(0.0);
-    let projection = match &a.projection {
-        Some(p) => Some(Projection::parse(p)?),
-        None => env_desc.as_ref().and_then(|e| e.projection),
-    };
-    let t0 = Instant::now();
+    let mut map_opts = map_options(&a.map_opts, env_desc.as_ref());
     let map_path = a.env.clone().or(env_desc.map(|e| e.path));
-    let map = match &map_path {
-        Some(p) => envmap::load(p, &LoadOptions { projection, up, rotate_deg, ..Default::default() })?,
-        None => load_embedded(&MapOptions { projection: None, up, rotate_deg, zero_nonfinite: false, rgbe: "radiance".into() })?,
+    let rule_path = a.rule.clone().or(desc.as_ref().and_then(|d| d.rule.clone()));
+    // A rule read before the map, so that the map is decoded as the rule's was (--rgbe).
+    let rule_file = match (&rule_path, method.quadrature_mode()) {
+        (Some(p), Some(_)) => Some(read_rule(p)?),
+        _ => None,
     };
+    if let Some(set) = &rule_file {
+        map_opts.rgbe = map_opts.rgbe.or(recorded_rgbe(&set.source));
+    }
+    let t0 = Instant::now();
+    let map = load_map(map_path.as_deref(), &map_opts)?;
     let map_seconds = t0.elapsed().as_secs_f64();
 
     // Rule.
     let t0 = Instant::now();
-    let rule_path = a.rule.clone().or(desc.as_ref().and_then(|d| d.rule.clone()));
     let (rules, rule_source) = if method.quadrature_mode().is_some() {
-        match &rule_path {
-            Some(p) => {
-                let set = envquad::rule::read_rule_file(p)?;
-                check_rule_matches_map(&set, p, &map)?;
+        match (rule_file, &rule_path) {
+            (Some(set), Some(p)) => {
+                check_rule_for_map(&map, &set, p)?;
                 (Some(set), p.display().to_string())
             }
-            None => {
+            _ => {
                 let bar = show_progress(a.quiet).then(|| {
                     let b = indicatif::ProgressBar::new_spinner();
                     b.set_message(format!("building a rule for {}", method.name()));
@@ -288,7 +289,11 @@ pub fn run(a: RenderArgs) -> Result<()> {
         (None, String::new())
     };
     let rule_seconds = t0.elapsed().as_secs_f64();
-    let lighting = make_lighting(method, rules.as_ref(), &map, sampling, shadow_rays, seed)?;
+    // The library names a rule it was handed "rule"; name the file.
+    let lighting = make_lighting(method, rules.as_ref(), &map, sampling, shadow_rays, seed).map_err(|e| match (e, &rule_path) {
+        (Error::InvalidInput { context, message }, Some(p)) if context == "rule" => Error::invalid_input(p.display().to_string(), message),
+        (e, _) => e,
+    })?;
 
     // Geometry.
     let accel = SceneAccel::build(&scene)?;

@@ -1,6 +1,6 @@
 //! `envquad show MAP RULE -o fig.png`: the rule's directions over the tone-mapped map.
 
-use crate::common::{load_map, MapOptions};
+use crate::common::{check_rule_for_map, load_map, read_rule, MapOptions};
 use clap::Args;
 use envquad::viz::{rule_overlay, OverlayOptions};
 use envquad::Result;
@@ -8,9 +8,11 @@ use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct ShowArgs {
-    /// The map the rule was built for (use the same --rotate/--up as for `build`).
+    /// The map the rule was built for. It is loaded with the rule's recorded --rotate, --up
+    /// and --rgbe unless other values are given; a map of another size, projection,
+    /// orientation or total ∫ L dω than the rule's is an error.
     pub map: PathBuf,
-    /// The rule file.
+    /// The rule file, or a map written by `envquad embed` (its embedded rule is used).
     pub rule: PathBuf,
     /// Output PNG.
     #[arg(short = 'o', long)]
@@ -32,13 +34,14 @@ pub struct ShowArgs {
 }
 
 pub fn run(a: ShowArgs) -> Result<()> {
-    let set = envquad::rule::read_rule_file(&a.rule)?;
+    let set = read_rule(&a.rule)?;
     if let Some(j) = a.only_rule {
         if j >= set.rules.len() {
             return Err(envquad::Error::invalid_argument(format!("--rule {j}: {} has {} rule(s)", a.rule.display(), set.rules.len())));
         }
     }
-    let map = load_map(Some(&a.map), &a.map_opts)?;
+    let map = load_map(Some(&a.map), &a.map_opts.or_rule_source(&set.source))?;
+    check_rule_for_map(&map, &set, &a.rule)?;
     let opts = OverlayOptions { width: a.width, exposure_stops: a.exposure, cells: a.cells, only_rule: a.only_rule, ..Default::default() };
     let (w, h, px) = rule_overlay(&map, &set, &opts);
     envquad::io::write_png_rgb8(&a.output, w, h, &px)?;

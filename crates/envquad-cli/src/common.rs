@@ -4,6 +4,7 @@ use clap::Args;
 use envquad::envmap::{self, EnvMap, LoadOptions, Projection, SourceInfo};
 use envquad::build::{build, BuildOutput, BuildParams};
 use envquad::io::{NonFinitePolicy, ReadOptions, RgbeConvention};
+use envquad::rule::{RuleSet, RuleSource};
 use envquad::sphere::{UpAxis, WorldFromEnv};
 use envquad::{Error, Result};
 use std::io::IsTerminal;
@@ -14,24 +15,27 @@ use std::time::Instant;
 pub const EMBEDDED_MAP_NAME: &str = "embedded:rooitou_park_1k.hdr";
 pub const EMBEDDED_MAP: &[u8] = include_bytes!("../../../assets/rooitou_park_1k.hdr");
 
-/// How to read a map: projection, orientation, value policies.
-#[derive(Args, Clone, Debug)]
+/// How to read a map: projection, orientation, value policies. Every subcommand that reads
+/// a map flattens these, so they take the same flags everywhere. Orientation and decoding
+/// are `None` when not given, so that a subcommand can take them from a scene file or from a
+/// rule's recorded `source` instead ([`MapOptions::or_rule_source`]).
+#[derive(Args, Clone, Debug, Default)]
 pub struct MapOptions {
     /// Projection of the input; detected from the EXR envmap attribute or the aspect ratio when omitted.
     #[arg(long, value_parser = parse_projection)]
     pub projection: Option<Projection>,
-    /// Up axis of the map's own frame (z: converted by (x, y, z) → (x, z, −y)).
-    #[arg(long, default_value = "y", value_parser = parse_up)]
-    pub up: UpAxis,
-    /// Rotate the map about +Y by this many degrees (after the up-axis change).
-    #[arg(long = "rotate", default_value_t = 0.0, allow_negative_numbers = true)]
-    pub rotate_deg: f64,
+    /// Up axis of the map's own frame (z: converted by (x, y, z) → (x, z, −y)) [default: y].
+    #[arg(long, value_parser = parse_up)]
+    pub up: Option<UpAxis>,
+    /// Rotate the map about +Y by this many degrees (after the up-axis change) [default: 0].
+    #[arg(long = "rotate", allow_negative_numbers = true)]
+    pub rotate_deg: Option<f64>,
     /// Set NaN/Inf pixels to zero (and count them) instead of refusing the map.
     #[arg(long)]
     pub zero_nonfinite: bool,
-    /// RGBE mantissa decoding for Radiance .hdr: radiance = (m+0.5)·2^(e−136), truncate = m·2^(e−136).
-    #[arg(long, default_value = "radiance", value_parser = ["radiance", "truncate"])]
-    pub rgbe: String,
+    /// RGBE mantissa decoding for Radiance .hdr: radiance = (m+0.5)·2^(e−136), truncate = m·2^(e−136) [default: radiance].
+    #[arg(long, value_parser = ["radiance", "truncate"])]
+    pub rgbe: Option<String>,
 }
 
 fn parse_projection(s: &str) -> std::result::Result<Projection, String> {
@@ -43,15 +47,63 @@ fn parse_up(s: &str) -> std::result::Result<UpAxis, String> {
 }
 
 impl MapOptions {
+    /// The up axis, `y` when not given.
+    pub fn up(&self) -> UpAxis {
+        self.up.unwrap_or_default()
+    }
+    /// The rotation about +Y in degrees, 0 when not given.
+    pub fn rotate_deg(&self) -> f64 {
+        self.rotate_deg.unwrap_or(0.0)
+    }
     pub fn read_options(&self) -> ReadOptions {
         ReadOptions {
             nonfinite: if self.zero_nonfinite { NonFinitePolicy::Zero } else { NonFinitePolicy::Error },
-            rgbe: if self.rgbe == "truncate" { RgbeConvention::Truncate } else { RgbeConvention::Radiance },
+            rgbe: if self.rgbe.as_deref() == Some("truncate") { RgbeConvention::Truncate } else { RgbeConvention::Radiance },
         }
     }
     pub fn load_options(&self) -> LoadOptions {
-        LoadOptions { projection: self.projection, up: self.up, rotate_deg: self.rotate_deg, read: self.read_options() }
+        LoadOptions { projection: self.projection, up: self.up(), rotate_deg: self.rotate_deg(), read: self.read_options() }
     }
+    /// These options with what was not given taken from the rule's recorded `source`: its
+    /// rotation, up axis and RGBE decoding — so that the map is read as it was for
+    /// `envquad build`, and its total ∫ L dω can be compared with the rule's.
+    pub fn or_rule_source(&self, src: &RuleSource) -> MapOptions {
+        MapOptions {
+            projection: self.projection,
+            up: self.up.or(UpAxis::parse(&src.up)),
+            rotate_deg: self.rotate_deg.or(Some(src.rotate_deg)),
+            zero_nonfinite: self.zero_nonfinite,
+            rgbe: self.rgbe.clone().or(recorded_rgbe(src)),
+        }
+    }
+}
+
+/// The `--rgbe` value a rule's `source.rgbe_decoding` records (`"radiance (m+0.5)*2^(e-136)"`
+/// → `radiance`), `None` for a rule of a map that was not a Radiance file.
+pub fn recorded_rgbe(src: &RuleSource) -> Option<String> {
+    let d = src.rgbe_decoding.as_deref()?;
+    ["radiance", "truncate"].into_iter().find(|name| d.starts_with(name)).map(str::to_string)
+}
+
+/// Refuses a rule that was not built for `map` (another size, projection or orientation:
+/// [`envquad::eval::check_same_map`]) or whose recorded total ∫ L dω is not the map's
+/// ([`envquad::eval::total_mismatch`]: another map of the same size, or other decoding).
+/// The error names the rule file, and the map where the library's check named only it.
+pub fn check_rule_for_map(map: &EnvMap, set: &RuleSet, rule_path: &Path) -> Result<()> {
+    envquad::eval::check_same_map(map, set).map_err(|e| match e {
+        Error::InvalidInput { context, message } => Error::invalid_input(rule_path.display().to_string(), format!("{message} (map {context})")),
+        other => other,
+    })?;
+    if let Some(why) = envquad::eval::total_mismatch(map, set)? {
+        return Err(Error::invalid_input(rule_path.display().to_string(), why));
+    }
+    Ok(())
+}
+
+/// Reads the rule of a subcommand's `RULE` argument: a rule file, or an OpenEXR map written
+/// by `envquad embed` (its embedded rule is used), as `envquad export` takes it.
+pub fn read_rule(path: &Path) -> Result<RuleSet> {
+    envquad::export::read_rule_or_embedded(path)
 }
 
 /// Loads `path`, or the embedded default map when `path` is `None`.
@@ -65,13 +117,13 @@ pub fn load_map(path: Option<&Path>, opts: &MapOptions) -> Result<EnvMap> {
 /// The embedded default map, with the given orientation options.
 pub fn load_embedded(opts: &MapOptions) -> Result<EnvMap> {
     let loaded = envquad::io::read_image_bytes(EMBEDDED_MAP, Path::new(EMBEDDED_MAP_NAME), &opts.read_options())?;
-    if !opts.rotate_deg.is_finite() {
+    if !opts.rotate_deg().is_finite() {
         return Err(Error::invalid_argument("rotation must be a finite number of degrees"));
     }
     Ok(EnvMap {
         image: loaded.image,
         projection: Projection::LatLong,
-        world_from_env: WorldFromEnv::new(opts.up, opts.rotate_deg),
+        world_from_env: WorldFromEnv::new(opts.up(), opts.rotate_deg()),
         source: SourceInfo {
             file: EMBEDDED_MAP_NAME.to_string(),
             format: loaded.meta.format.as_str().to_string(),

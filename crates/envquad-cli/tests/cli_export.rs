@@ -151,7 +151,7 @@ fn embed_refuses_a_rule_for_another_map_size_and_non_exr_output() {
     envquad::io::write_image(&small, &img).unwrap();
     let out = dir.path().join("out.exr");
     let o = envquad(&["embed", s(&small), s(&rule), "-o", s(&out)]);
-    assert_one_line_error(&o, 4, &["the map is 8x4 but the rule was built for a 1024x512 map"]);
+    assert_one_line_error(&o, 4, &["small.exr", "the rule was built for a 1024×512 latlong map", "this map is 8×4 latlong"]);
     assert!(stderr(&o).contains("--force"));
     assert!(!out.exists());
     let o = envquad(&["embed", s(&small), s(&rule), "-o", s(&out), "--force", "-q"]);

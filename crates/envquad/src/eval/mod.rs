@@ -194,8 +194,10 @@ fn rule_metrics(label: String, rule: &Rule, field: &PixelField, norm: Norm, tota
     }
 }
 
-/// The map must be the one the rule describes: same size, projection, rotation, up axis.
-fn check_same_map(map: &EnvMap, set: &RuleSet) -> Result<()> {
+/// Refuses a map that is not the one the rule describes: another size, projection, rotation
+/// or up axis (an [`Error::InvalidInput`] naming the map). `envquad eval`, `render`, `show`
+/// and `embed` all check with this.
+pub fn check_same_map(map: &EnvMap, set: &RuleSet) -> Result<()> {
     let s = &set.source;
     let ctx = if map.source.file.is_empty() { "map".to_string() } else { map.source.file.clone() };
     if (s.width, s.height) != (map.width(), map.height()) || s.projection != map.projection.name() {
@@ -208,4 +210,36 @@ fn check_same_map(map: &EnvMap, set: &RuleSet) -> Result<()> {
         return Err(Error::invalid_input(ctx, format!("{why}; pass the same --rotate/--up as for `envquad build`")));
     }
     Ok(())
+}
+
+/// Largest relative difference per channel between a rule's `total` and the map's ∫ L dω
+/// above which [`total_mismatch`] reports the map as another one (or other decoding).
+pub const TOTAL_REL_TOLERANCE: f64 = 1e-6;
+
+/// The map's ∫ L dω as the rule's builder saw it: the map itself, or for a peer's rule of a
+/// map in another projection the lat-long resampling it was built on
+/// (`stats.resampled_to_latlong`, `docs/FORMAT.md`).
+pub fn map_total_for_rule(map: &EnvMap, set: &RuleSet) -> Result<[f64; 3]> {
+    let resampled = set.stats.get("resampled_to_latlong").and_then(|v| v.get(0)).and_then(|w| w.as_u64());
+    match resampled {
+        Some(w) if map.projection != crate::envmap::Projection::LatLong => Ok(crate::envmap::convert(map, crate::envmap::Projection::LatLong, w as usize)?.total_rgb()),
+        _ => Ok(map.total_rgb()),
+    }
+}
+
+/// `None` when the rule's recorded `total` is the map's ∫ L dω ([`map_total_for_rule`]) to
+/// [`TOTAL_REL_TOLERANCE`] in every channel; else, in one line, how they differ: the rule
+/// was built for another map of the same size, or with other decoding (`--rgbe`,
+/// `--zero-nonfinite`), and its weights do not describe this map.
+pub fn total_mismatch(map: &EnvMap, set: &RuleSet) -> Result<Option<String>> {
+    let t = map_total_for_rule(map, set)?;
+    let r = set.total_rgb;
+    let rel = (0..3).map(|c| (r[c] - t[c]).abs() / t[c].abs().max(r[c].abs()).max(f64::MIN_POSITIVE)).fold(0.0, f64::max);
+    Ok((rel > TOTAL_REL_TOLERANCE).then(|| {
+        let decoding = set.source.rgbe_decoding.as_deref().map(|d| format!(", RGBE decoding {d}")).unwrap_or_default();
+        format!(
+            "the rule's total ∫ L dω [{:.6e}, {:.6e}, {:.6e}] differs from this map's [{:.6e}, {:.6e}, {:.6e}] by {rel:.1e} relative: it was built for another map or other decoding ('{}'{decoding})",
+            r[0], r[1], r[2], t[0], t[1], t[2], set.source.file
+        )
+    }))
 }
