@@ -448,7 +448,7 @@ fn prepare_scenes(specs: &[SceneSpec], (width, height): (usize, usize)) -> Resul
     for (mesh_path, map_path, z_up) in specs {
         let map = match map_path {
             Some(p) => envquad::envmap::load(p, &Default::default())?,
-            None => load_embedded(&MapOptions { projection: None, up: Default::default(), rotate_deg: 0.0, zero_nonfinite: false, rgbe: "radiance".into() })?,
+            None => load_embedded(&MapOptions::default())?,
         };
         check_map_holds(&map, &envquad::build::PixelField::new(&map, Default::default()).total, FIGURE6_N, "--render")?;
         let (mesh, mesh_name) = match mesh_path {
