@@ -262,7 +262,7 @@ mod tests {
         let mut s = sample();
         let mut lights = Vec::new();
         for k in 0..2000 {
-            let a = k as f64 * 0.7853;
+            let a = k as f64 * 0.7771;
             let d = Vec3::new(a.cos() * 0.6, (0.37 * a).sin(), a.sin() * 0.8).normalized();
             if d.normalized() != d {
                 let w = 0.09856682882755187 * (1.0 + k as f64 * 1e-3);
