@@ -270,7 +270,9 @@ mod tests {
             }
         }
         assert!(lights.len() > 50, "too few directions that renormalizing changes: {}", lights.len());
+        s.method.insert("n".into(), json!(lights.len()));
         s.rules = vec![Rule { lights }];
+        s.total_rgb = s.rules[0].total_rgb();
         let back = rule_from_json(&rule_to_json(&s)).unwrap();
         for (a, b) in back.rules[0].lights.iter().zip(&s.rules[0].lights) {
             assert_eq!(a.direction.to_array().map(f64::to_bits), b.direction.to_array().map(f64::to_bits));
