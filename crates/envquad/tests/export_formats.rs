@@ -429,9 +429,11 @@ fn csv_has_one_row_per_light_and_round_trips() {
     let mut lines = text.lines();
     assert_eq!(lines.next().unwrap(), "rule,light,x,y,z,r,g,b,luminance,solid_angle_sr,cone_angle_deg");
     let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|t| t.parse().unwrap()).collect()).collect();
-    assert_eq!(rows.len(), 15);
+    // Composite light 3 weighs nothing and is left out (`Selection::left_out_zero`).
+    assert_eq!((rows.len(), sel.left_out_zero), (14, 1));
     let mut back = Vec::new();
     for (k, (r, l)) in rows.iter().zip(&sel.lights).enumerate() {
+        let k = if k >= 3 { k + 1 } else { k };
         assert_eq!(r.len(), 11);
         assert_eq!((r[0] as usize, r[1] as usize), (k / 5, k % 5), "composite light k is rule k/N, light k%N");
         assert!((r[8] - (0.2126 * r[5] + 0.7152 * r[6] + 0.0722 * r[7])).abs() < 1e-12);
@@ -474,7 +476,9 @@ fn every_target_frame_points_at_the_same_pixel() {
 
 #[test]
 fn colour_strength_split_and_luminance() {
-    let sel = selection();
+    let mut sel = selection();
+    // A light of weight 0 (left out by `select_lights`, but a Selection may be made by hand).
+    sel.lights.push(envquad::export::ExportLight { weight_rgb: [0.0; 3], ..sel.lights[0] });
     for l in &sel.lights {
         let (c, s) = l.colour_strength();
         if l.weight_rgb == [0.0; 3] {

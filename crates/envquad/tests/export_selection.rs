@@ -126,3 +126,24 @@ fn an_empty_rule_set_is_refused() {
     let e = select_lights(&set, RuleChoice::Default, &WorldFromEnv::default()).unwrap_err();
     assert!(e.to_string().contains("no lights"), "{e}");
 }
+
+#[test]
+fn lights_of_weight_zero_are_left_out_and_counted() {
+    // As in an interleaved composite whose M lights on a sun pixel coincide: the lower index
+    // carries the pixel, the others weigh nothing.
+    let mut set = rule_set(4, 6);
+    let comp = set.composite.as_mut().unwrap();
+    for k in [7, 13, 19] {
+        comp.lights[k].weight_rgb = [0.0; 3];
+    }
+    comp.lights[1].weight_rgb = [0.0, 0.0, 1e-30]; // not zero: kept
+    let sel = select_lights(&set, RuleChoice::Default, &WorldFromEnv::default()).unwrap();
+    assert_eq!((sel.lights.len(), sel.left_out_zero), (21, 3));
+    assert!(sel.lights.iter().all(|l| ![(1, 1), (2, 1), (3, 1)].contains(&(l.rule, l.index))), "the left-out lights keep no place");
+    assert!(sel.lights.iter().any(|l| (l.rule, l.index) == (0, 1)), "a tiny weight is not zero");
+    assert!(sel.describe().ends_with("; 3 lights of weight 0 left out"), "{}", sel.describe());
+    let csv = export(&sel, Target::Csv, &ExportOptions::default()).unwrap();
+    assert_eq!(csv.lines().filter(|l| !l.starts_with('#')).count(), 1 + 21, "header + lights");
+    let full = select_lights(&rule_set(4, 6), RuleChoice::Default, &WorldFromEnv::default()).unwrap();
+    assert_eq!((full.left_out_zero, full.describe().contains("left out")), (0, false));
+}

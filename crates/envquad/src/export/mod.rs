@@ -209,6 +209,10 @@ pub struct Selection {
     pub total_rgb: [f64; 3],
     /// The extra rotation applied, in words (empty when none).
     pub rotation: String,
+    /// Lights of weight 0 in every channel left out: they light nothing (an interleaved
+    /// composite's lights that coincide with one of lower index on a sun pixel, or an empty
+    /// cell), and a tool would still make a lamp of each.
+    pub left_out_zero: usize,
 }
 
 impl Selection {
@@ -228,6 +232,10 @@ impl Selection {
         if !self.rotation.is_empty() {
             s.push_str(&format!(", lights rotated by {}", self.rotation));
         }
+        if self.left_out_zero > 0 {
+            let k = self.left_out_zero;
+            s.push_str(&format!("; {k} light{} of weight 0 left out", if k == 1 { "" } else { "s" }));
+        }
         s
     }
 }
@@ -237,6 +245,9 @@ impl Selection {
 /// `world_from_rule` is the same transformation `build --up U --rotate D` applies to a map
 /// (an up-axis change, then a rotation about +Y), applied to the lights instead: exporting
 /// with `--rotate D` a rule built without rotation gives the lights of the map rotated by D.
+///
+/// Lights whose weight is 0 in every channel are left out ([`Selection::left_out_zero`]
+/// counts them); the others keep their rule and index.
 ///
 /// Errors: [`Error::InvalidArgument`] for a separate rule index out of range, or a rule set
 /// with no lights.
@@ -259,6 +270,9 @@ pub fn select_lights(set: &RuleSet, choice: RuleChoice, world_from_rule: &WorldF
             _ => (set.rules[0].lights.iter().enumerate().map(|(i, l)| (0, i, l)).collect(), "rule 0".into()),
         },
     };
+    let chosen = lights.len();
+    let lights: Vec<_> = lights.into_iter().filter(|(_, _, l)| l.weight_rgb.iter().any(|&w| w != 0.0)).collect();
+    let left_out_zero = chosen - lights.len();
     let rotation = if world_from_rule.is_identity() {
         String::new()
     } else {
@@ -286,6 +300,7 @@ pub fn select_lights(set: &RuleSet, choice: RuleChoice, world_from_rule: &WorldF
         map: set.source.file.clone(),
         total_rgb: set.total_rgb,
         rotation,
+        left_out_zero,
     })
 }
 
