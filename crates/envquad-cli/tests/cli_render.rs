@@ -5,22 +5,6 @@ mod common;
 
 use common::*;
 
-use std::path::{Path, PathBuf};
-
-/// A small box on the ground, as OBJ.
-fn write_box(dir: &Path) -> PathBuf {
-    let p = dir.join("box.obj");
-    let mut s = String::new();
-    for i in 0..8 {
-        s.push_str(&format!("v {} {} {}\n", (i & 1) as f64 - 0.5, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64 - 0.5));
-    }
-    for q in [[1, 2, 4, 3], [5, 7, 8, 6], [1, 5, 6, 2], [3, 4, 8, 7], [1, 3, 7, 5], [2, 6, 8, 4]] {
-        s.push_str(&format!("f {} {} {} {}\n", q[0], q[1], q[2], q[3]));
-    }
-    std::fs::write(&p, s).unwrap();
-    p
-}
-
 const SMALL: [&str; 6] = ["--resolution", "40x30", "--spp", "2", "--shadow-rays", "8"];
 
 #[test]

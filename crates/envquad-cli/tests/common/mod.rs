@@ -2,7 +2,7 @@
 //! an error is one line naming the problem.
 #![allow(dead_code)]
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// Runs `envquad` with `args`.
@@ -40,4 +40,18 @@ pub fn assert_one_line_error(o: &Output, code: i32, what: &[&str]) {
         assert!(e.contains(w), "error {e:?} should name {w:?}");
     }
     assert!(!e.contains("panicked"), "{e}");
+}
+
+/// A unit box standing on the ground plane (y = 0), as OBJ, at `dir/box.obj`.
+pub fn write_box(dir: &Path) -> PathBuf {
+    let p = dir.join("box.obj");
+    let mut s = String::new();
+    for i in 0..8 {
+        s.push_str(&format!("v {} {} {}\n", (i & 1) as f64 - 0.5, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64 - 0.5));
+    }
+    for q in [[1, 2, 4, 3], [5, 7, 8, 6], [1, 5, 6, 2], [3, 4, 8, 7], [1, 3, 7, 5], [2, 6, 8, 4]] {
+        s.push_str(&format!("f {} {} {} {}\n", q[0], q[1], q[2], q[3]));
+    }
+    std::fs::write(&p, s).unwrap();
+    p
 }
