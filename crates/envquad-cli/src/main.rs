@@ -1,8 +1,8 @@
 //! `envquad`: quadrature rules for lighting with HDR environment maps.
 //!
 //! One binary, one subcommand per job; each subcommand lives in its own `cmd_*.rs` file
-//! with its arguments. Errors are printed as one line, `envquad: <file>: <problem>`, and
-//! the exit status says what kind of failure it was (see `envquad::Error::exit_code`).
+//! with its arguments. Errors, argument parse errors included, are printed as one line,
+//! `envquad: <file>: <problem>`, and the exit status says what kind of failure it was (see `envquad::Error::exit_code`).
 
 mod cmd_bench;
 mod cmd_build;
@@ -18,7 +18,8 @@ mod cmd_show;
 mod common;
 mod figure6;
 
-use clap::{Parser, Subcommand};
+use clap::error::{ContextKind, ErrorKind};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 /// Quadrature rules for lighting with HDR environment maps (Kollig & Keller 2002).
 #[derive(Parser)]
@@ -55,7 +56,10 @@ enum Command {
 }
 
 fn main() {
-    let cli = Cli::parse();
+    let cli = match command().try_get_matches().and_then(|m| Cli::from_arg_matches(&m)) {
+        Ok(cli) => cli,
+        Err(e) => exit_on_parse_error(e),
+    };
     let result = match cli.command {
         Command::Demo(a) => cmd_demo::run(a),
         Command::Info(a) => cmd_info::run(a),
@@ -73,4 +77,64 @@ fn main() {
         eprintln!("envquad: {e}");
         std::process::exit(e.exit_code());
     }
+}
+
+/// The command line: [`Cli`], with every option's value allowed to look like a negative
+/// number, so that `-n -1` is refused as an invalid value of `--lights` (not as an unknown
+/// flag `-1`, with a tip to write `-- -1` that would not help).
+fn command() -> clap::Command {
+    let mut cmd = Cli::command();
+    let subs: Vec<String> = cmd.get_subcommands().map(|s| s.get_name().to_string()).collect();
+    for name in subs {
+        cmd = cmd.mut_subcommand(name, |sub| {
+            let ids: Vec<clap::Id> = sub.get_arguments().filter(|a| !a.is_positional() && a.get_action().takes_values()).map(|a| a.get_id().clone()).collect();
+            ids.into_iter().fold(sub, |sub, id| sub.mut_arg(id, |a| a.allow_negative_numbers(true)))
+        });
+    }
+    cmd
+}
+
+/// Longest run of clap's notes (suggestions, possible values, tips) folded into a parse
+/// error's line; longer ones are left out.
+const MAX_NOTES: usize = 160;
+
+/// `--help`, `--version` and a bare `envquad` print what clap prints (help or version text);
+/// every other parse error becomes one line like the other errors,
+/// `envquad: <problem> (<clap's suggestions>) (see 'envquad <subcommand> --help')`, with the
+/// status of an invalid argument (2).
+fn exit_on_parse_error(e: clap::Error) -> ! {
+    match e.kind() {
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => e.exit(),
+        _ => {
+            let args: Vec<String> = std::env::args().skip(1).collect();
+            eprintln!("{}", one_line_parse_error(e, &args));
+            std::process::exit(envquad::Error::invalid_argument("").exit_code());
+        }
+    }
+}
+
+/// The one-line form of a clap error for the command line `args` (without the program name).
+fn one_line_parse_error(mut e: clap::Error, args: &[String]) -> String {
+    // The usage block is several lines and the pointer to --help is replaced by our own.
+    e.remove(ContextKind::Usage);
+    let rendered = e.render().to_string();
+    let mut lines = rendered.lines().map(str::trim).filter(|l| !l.is_empty() && !l.starts_with("For more information"));
+    let first = lines.next().unwrap_or("invalid arguments");
+    let mut message = first.strip_prefix("error: ").unwrap_or(first).to_string();
+    let notes: Vec<&str> = lines.map(|l| l.strip_prefix('[').and_then(|l| l.strip_suffix(']')).unwrap_or(l)).collect();
+    if !notes.is_empty() {
+        if message.ends_with(':') {
+            // "the following required arguments were not provided:" — the list is the message.
+            message = format!("{message} {}", notes.join(", "));
+        } else if notes.iter().map(|n| n.len() + 2).sum::<usize>() <= MAX_NOTES {
+            message = format!("{message} ({})", notes.join("; "));
+        }
+    }
+    let cmd = command();
+    let sub = args.first().filter(|a| cmd.find_subcommand(a.as_str()).is_some());
+    let help = match sub {
+        Some(s) => format!("envquad {s} --help"),
+        None => "envquad --help".to_string(),
+    };
+    format!("envquad: {message} (see '{help}')")
 }
