@@ -32,6 +32,9 @@ pub struct BenchArgs {
     /// Largest N of the quality sweep.
     #[arg(long, default_value_t = 1024)]
     pub figure3_max_n: usize,
+    /// Worker threads [default: all cores]; docs/PERFORMANCE.md's instruction counts are for 1.
+    #[arg(long)]
+    pub threads: Option<usize>,
     #[command(flatten)]
     pub map_opts: MapOptions,
 }
@@ -74,6 +77,10 @@ fn check_maps(maps: &[EnvMap], large: bool) -> Result<()> {
 }
 
 pub fn run(a: BenchArgs) -> Result<()> {
+    crate::common::in_pool(a.threads, || run_in_pool(a))
+}
+
+fn run_in_pool(a: BenchArgs) -> Result<()> {
     if let Some(csv) = &a.figure3 {
         let inputs: Vec<(&str, &Path)> = a.maps.iter().map(|m| ("a map", m.as_path())).collect();
         check_outputs(&inputs, &[("--figure3", csv)])?;
@@ -93,7 +100,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
     for line in &decoded {
         println!("{line}");
     }
-    println!("threads: {} (rayon default)", rayon::current_num_threads());
+    let how = if a.threads.is_some() { "--threads" } else { "default: all cores" };
+    println!("threads: {} ({how})", rayon::current_num_threads());
     println!();
     // The spread of the repeats shows how steady the machine was: on a shared host the same
     // build took up to twice as long from one run to the next (2026-12-15).

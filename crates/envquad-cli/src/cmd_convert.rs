@@ -21,11 +21,18 @@ pub struct ConvertArgs {
     /// Target width in pixels (height follows from the projection); defaults to keeping about the same pixel count.
     #[arg(long)]
     pub width: Option<usize>,
+    /// Worker threads (results do not depend on it) [default: all cores].
+    #[arg(long)]
+    pub threads: Option<usize>,
     #[command(flatten)]
     pub map_opts: MapOptions,
 }
 
 pub fn run(a: ConvertArgs) -> Result<()> {
+    crate::common::in_pool(a.threads, || run_in_pool(a))
+}
+
+fn run_in_pool(a: ConvertArgs) -> Result<()> {
     check_outputs(&[("the input map", &a.input)], &[("the output", &a.output)])?;
     if let Some(w) = a.width {
         check_output_size(a.to, w)?;

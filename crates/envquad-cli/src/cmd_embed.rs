@@ -34,6 +34,9 @@ pub struct EmbedArgs {
     /// No summary line.
     #[arg(short, long)]
     pub quiet: bool,
+    /// Worker threads (results do not depend on it) [default: all cores].
+    #[arg(long)]
+    pub threads: Option<usize>,
 }
 
 fn parse_projection(s: &str) -> std::result::Result<Projection, String> {
@@ -41,6 +44,10 @@ fn parse_projection(s: &str) -> std::result::Result<Projection, String> {
 }
 
 pub fn run(a: EmbedArgs) -> Result<()> {
+    crate::common::in_pool(a.threads, || run_in_pool(a))
+}
+
+fn run_in_pool(a: EmbedArgs) -> Result<()> {
     let ext = a.output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     if ext.as_deref() != Some("exr") {
         return Err(Error::unsupported(&a.output, "the map with its rule is an OpenEXR file: give -o a name ending in .exr"));

@@ -14,9 +14,16 @@ pub struct InfoArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Worker threads (results do not depend on it) [default: all cores].
+    #[arg(long)]
+    pub threads: Option<usize>,
 }
 
 pub fn run(a: InfoArgs) -> Result<()> {
+    crate::common::in_pool(a.threads, || run_in_pool(a))
+}
+
+fn run_in_pool(a: InfoArgs) -> Result<()> {
     let map = load_map(a.map.as_deref(), &a.map_opts)?;
     let s = envquad::envmap::stats(&map);
     if a.json {

@@ -29,6 +29,9 @@ pub struct ShowArgs {
     /// For an interleaved rule, draw only rule J (0-based).
     #[arg(long = "rule")]
     pub only_rule: Option<usize>,
+    /// Worker threads (results do not depend on it) [default: all cores].
+    #[arg(long)]
+    pub threads: Option<usize>,
     #[command(flatten)]
     pub map_opts: MapOptions,
 }
@@ -59,6 +62,10 @@ fn check_png(path: &Path) -> Result<()> {
 }
 
 pub fn run(a: ShowArgs) -> Result<()> {
+    crate::common::in_pool(a.threads, || run_in_pool(a))
+}
+
+fn run_in_pool(a: ShowArgs) -> Result<()> {
     check_args(&a)?;
     check_outputs(&[("the map", &a.map), ("the rule", &a.rule)], &[("-o", &a.output)])?;
     let set = read_rule(&a.rule)?;

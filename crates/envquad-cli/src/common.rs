@@ -134,6 +134,12 @@ pub fn load_embedded(opts: &MapOptions) -> Result<EnvMap> {
     })
 }
 
+/// Runs a subcommand's work on `threads` workers (`--threads`; all cores for `None`) with
+/// [`envquad::threads::with_threads`], which refuses `--threads 0` as `envquad build` does.
+pub fn in_pool<R: Send>(threads: Option<usize>, f: impl FnOnce() -> Result<R> + Send) -> Result<R> {
+    envquad::threads::with_threads(threads, f)?
+}
+
 /// True when progress bars should be drawn (stderr is a terminal and not `--quiet`).
 pub fn show_progress(quiet: bool) -> bool {
     !quiet && std::io::stderr().is_terminal()

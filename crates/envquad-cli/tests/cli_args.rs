@@ -40,3 +40,64 @@ fn parse_errors_are_one_line_naming_the_argument() {
     assert_eq!(o.status.code(), Some(0));
     assert_eq!(stdout(&o).trim(), format!("envquad {}", env!("CARGO_PKG_VERSION")));
 }
+
+/// show, convert, info and embed take `--threads` as build does: 0 is refused with build's
+/// message before any work, 1 gives the same output as all cores.
+#[test]
+fn threads_is_taken_wherever_work_runs_in_parallel() {
+    let dir = tempfile::tempdir().unwrap();
+    let rule = dir.path().join("r.json");
+    ok(&envquad(&["build", ASSET, "-n", "8", "-q", "-o", s(&rule)]));
+    let png = |name: &str| dir.path().join(name);
+    let (p0, p1, pd) = (png("0.png"), png("1.png"), png("d.png"));
+    let (c0, c1, cd) = (png("0.pfm"), png("1.pfm"), png("d.pfm"));
+    let (e0, e1, ed) = (png("0.exr"), png("1.exr"), png("d.exr"));
+    let commands: [(Vec<&str>, Vec<&str>); 4] = [
+        (vec!["show", ASSET, s(&rule), "--width", "64", "--cells", "-o"], vec![s(&p0), s(&p1), s(&pd)]),
+        (vec!["convert", ASSET, "--to", "cube", "--width", "48"], vec![s(&c0), s(&c1), s(&cd)]),
+        (vec!["info", ASSET, "--json"], vec![]),
+        (vec!["embed", ASSET, s(&rule), "-q", "-o"], vec![s(&e0), s(&e1), s(&ed)]),
+    ];
+    for (args, outs) in &commands {
+        let with = |threads: Option<&str>, out: Option<&&str>| {
+            let mut v = args.clone();
+            v.extend(out);
+            if let Some(t) = threads {
+                v.extend(["--threads", t]);
+            }
+            envquad(&v)
+        };
+        let o = with(Some("0"), outs.first());
+        assert_one_line_error(&o, 2, &["threads must be at least 1"]);
+        if let Some(out) = outs.first() {
+            assert!(!std::path::Path::new(out).exists(), "{args:?}: output after --threads 0");
+        }
+        let one = ok(&with(Some("1"), outs.get(1)));
+        let all = ok(&with(None, outs.get(2)));
+        if args[0] == "info" {
+            assert_eq!(one, all);
+            assert!(one.contains("\"total_rgb\""), "{one}");
+        } else {
+            let (a, b) = (std::fs::read(outs[1]).unwrap(), std::fs::read(outs[2]).unwrap());
+            assert!(a.len() > 1000 && a == b, "{args:?}: --threads 1 changed the output");
+        }
+    }
+}
+
+/// `bench --threads 1` runs on one thread and says so in its header (PERFORMANCE.md's
+/// instruction counts are for one thread); 0 is refused.
+#[test]
+fn bench_takes_threads_and_prints_it() {
+    use std::io::BufRead;
+    assert_one_line_error(&envquad(&["bench", "--no-large", "--threads", "0"]), 2, &["threads must be at least 1"]);
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_envquad"))
+        .args(["bench", "--no-large", "--repeat", "1", "--threads", "1"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let first = std::io::BufReader::new(child.stdout.take().unwrap()).lines().next().unwrap().unwrap();
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(first, "threads: 1 (--threads)");
+}
