@@ -172,6 +172,43 @@ fn binary_files_bom_embedded_rules_and_rule_file_names_in_errors() {
     assert_one_line_error(&envquad(&["eval", s(&map), s(&bad)]), 3, &["bad.json: source.up: 'x' is not an up axis"]);
 }
 
+/// Rotations are one angle modulo 360°: a rule built at 0° fits the map read at 360°, 720°
+/// or −360°, and one built at 370° is the one built at 10° (the frame is built from the
+/// reduced angle); a huge finite angle works, a non-finite one is refused.
+#[test]
+fn rotations_are_compared_and_used_modulo_360_degrees() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = write_map(dir.path(), "a.pfm", 64, 32, (16, 10), false);
+    let rule = build(dir.path(), &map, "r0.json", &["-n", "8"]);
+    for turn in ["360", "720", "-360"] {
+        let v: serde_json::Value = serde_json::from_str(&ok(&envquad(&["eval", s(&map), s(&rule), "--rotate", turn, "--json"]))).unwrap();
+        assert_eq!(v["rules"][0]["n"], 8, "--rotate {turn}");
+    }
+    assert_one_line_error(&envquad(&["eval", s(&map), s(&rule), "--rotate", "10"]), 4, &["rotated 0°", "rotated 10°"]);
+    let lights = |name: &str, rotate: &str| {
+        let set = envquad::rule::read_rule_file(&build(dir.path(), &map, name, &["-n", "8", "--rotate", rotate])).unwrap();
+        (set.source.rotate_deg, set.rules.into_iter().next().unwrap().lights)
+    };
+    let ((r10, l10), (r370, l370), (rm350, lm350)) = (lights("r10.json", "10"), lights("r370.json", "370"), lights("rm350.json", "-350"));
+    assert_eq!((r10, r370, rm350), (10.0, 370.0, -350.0), "the rotation is recorded as given");
+    assert_eq!(l10.len(), 8);
+    for (a, b) in l10.iter().zip(&l370).chain(l10.iter().zip(&lm350)) {
+        assert!((a.direction - b.direction).length() <= 1e-12, "{:?} {:?}", a.direction, b.direction);
+        assert_eq!(a.weight_rgb, b.weight_rgb);
+    }
+    // The rule built at 370° fits the map read at 10°, and the other way round.
+    ok(&envquad(&["eval", s(&map), s(&dir.path().join("r370.json")), "--rotate", "10", "--no-voronoi"]));
+    ok(&envquad(&["eval", s(&map), s(&dir.path().join("r10.json")), "--rotate", "-350", "--no-voronoi"]));
+    let (r, l) = lights("huge.json", "1e308");
+    assert_eq!(r, 1e308);
+    assert!(l.iter().all(|l| (l.direction.length() - 1.0).abs() < 1e-12 && l.weight_rgb[1] > 0.0));
+    for bad in ["--rotate=inf", "--rotate=-inf", "--rotate=NaN"] {
+        let o = envquad(&["build", s(&map), "-n", "4", bad, "-o", s(&dir.path().join("x.json"))]);
+        assert_one_line_error(&o, 2, &["rotation must be a finite number of degrees"]);
+    }
+    assert!(!dir.path().join("x.json").exists());
+}
+
 #[test]
 fn threads_zero_is_refused_everywhere_with_one_message() {
     let dir = tempfile::tempdir().unwrap();

@@ -69,11 +69,12 @@ pub struct RuleSource {
 }
 
 impl RuleSource {
-    /// `None` when the rule was built for a map in orientation `w` (same rotation about +Y
-    /// and up axis), else what differs, in one line for an error message.
+    /// `None` when the rule was built for a map in orientation `w` (same up axis, and the
+    /// same rotation about +Y modulo 360°: a rule built at 0° fits a map rotated 360°), else
+    /// what differs, in one line for an error message.
     pub fn orientation_mismatch(&self, w: &WorldFromEnv) -> Option<String> {
         let up = w.up.name();
-        ((self.rotate_deg - w.rotate_deg).abs() > 1e-9 || self.up != up).then(|| {
+        (!crate::sphere::same_angle_deg(self.rotate_deg, w.rotate_deg, 1e-9) || self.up != up).then(|| {
             format!("the rule was built for the map rotated {}° with up {}, but the map is rotated {}° with up {up}", self.rotate_deg, self.up, w.rotate_deg)
         })
     }

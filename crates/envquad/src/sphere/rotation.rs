@@ -53,14 +53,18 @@ impl Default for WorldFromEnv {
 }
 
 impl WorldFromEnv {
-    /// A rotation from an up axis and a rotation about +Y in degrees.
+    /// A rotation from an up axis and a rotation about +Y in degrees. The angle is reduced
+    /// modulo 360° (exactly) before its sine and cosine are taken, so that 370° and 10° (or
+    /// −350°) give the same rotation bit for bit, and a huge angle such as 1e308° one of
+    /// [0°, 360°) rather than the cosine of an angle whose radians have lost every digit below
+    /// a full turn. `rotate_deg` keeps the angle as given; callers refuse non-finite angles.
     pub fn new(up: UpAxis, rotate_deg: f64) -> Self {
-        let r = rotate_deg.to_radians();
+        let r = rotate_deg.rem_euclid(360.0).to_radians();
         WorldFromEnv { up, rotate_deg, cos: r.cos(), sin: r.sin() }
     }
-    /// True for the identity.
+    /// True for the identity (up y, a rotation by a multiple of 360°).
     pub fn is_identity(&self) -> bool {
-        self.up == UpAxis::Y && self.rotate_deg == 0.0
+        self.up == UpAxis::Y && self.rotate_deg.rem_euclid(360.0) == 0.0
     }
     /// Env frame → canonical frame.
     #[inline]
@@ -83,6 +87,13 @@ impl WorldFromEnv {
     }
 }
 
+/// True when the angles `a` and `b` (degrees) agree modulo 360° to `tolerance_deg`: 0, 360,
+/// 720 and −360 are one angle, as are 359.9999999999 and 0. False when either is not finite.
+pub fn same_angle_deg(a: f64, b: f64, tolerance_deg: f64) -> bool {
+    let d = (a.rem_euclid(360.0) - b.rem_euclid(360.0)).abs();
+    d.min(360.0 - d) <= tolerance_deg
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -102,5 +113,25 @@ mod tests {
         let r = WorldFromEnv::new(UpAxis::Y, 90.0);
         assert!((r.apply(Vec3::X) - (-Vec3::Z)).length() < 1e-15);
         assert!((r.apply(Vec3::Z) - Vec3::X).length() < 1e-15);
+    }
+
+    #[test]
+    fn angles_are_compared_and_used_modulo_a_full_turn() {
+        for (a, b) in [(0.0, 360.0), (0.0, 720.0), (0.0, -360.0), (10.0, 370.0), (10.0, -350.0), (359.999_999_999_9, 0.0), (-1e-12, 0.0)] {
+            assert!(same_angle_deg(a, b, 1e-9) && same_angle_deg(b, a, 1e-9), "{a} {b}");
+        }
+        for (a, b) in [(0.0, 1.0), (10.0, 190.0), (0.0, 359.9), (f64::NAN, 0.0), (0.0, f64::INFINITY)] {
+            assert!(!same_angle_deg(a, b, 1e-9), "{a} {b}");
+        }
+        let (r10, r370, rm350) = (WorldFromEnv::new(UpAxis::Y, 10.0), WorldFromEnv::new(UpAxis::Y, 370.0), WorldFromEnv::new(UpAxis::Y, -350.0));
+        let d = Vec3::new(0.3, -0.4, 0.5).normalized();
+        assert_eq!(r10.apply(d), r370.apply(d));
+        assert_eq!(r10.apply(d), rm350.apply(d));
+        assert!(WorldFromEnv::new(UpAxis::Y, 720.0).is_identity() && !WorldFromEnv::new(UpAxis::Z, 360.0).is_identity());
+        // A huge finite angle is reduced exactly: 1e308 = 360·k + (1e308 mod 360).
+        let huge = WorldFromEnv::new(UpAxis::Y, 1e308);
+        let reduced = WorldFromEnv::new(UpAxis::Y, 1e308f64.rem_euclid(360.0));
+        assert_eq!(huge.apply(d), reduced.apply(d));
+        assert!((huge.apply(d).length() - 1.0).abs() < 1e-15);
     }
 }
