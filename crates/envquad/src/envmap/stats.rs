@@ -115,6 +115,10 @@ impl Hist {
     }
 }
 
+/// Rows per block of the histogram pass: few enough blocks (128 for a 16k map) that their
+/// histograms (96 KiB each) can be kept and merged in order.
+const HIST_ROWS: usize = 64;
+
 /// Computes [`MapStats`] in two parallel passes over the rows (deterministic: rows are
 /// merged in order). Memory is O(rows + bins), not O(pixels), so it suits 16k maps; the
 /// median, the 1st percentile and the brightest-1% energy come from a 4096-bin
@@ -161,18 +165,22 @@ pub fn stats(map: &EnvMap) -> MapStats {
         let lo = p1.min_nonzero.log2();
         let span = (max_l.log2() - lo).max(1e-12);
         let bin = |l: f64| (((l.log2() - lo) / span * BINS as f64) as usize).min(BINS - 1);
-        let hist = (0..h)
+        // Fixed blocks of rows, merged in order: a rayon `reduce` would add the blocks in an
+        // order that depends on the threads, and the sums in the last digits with it.
+        let hist = (0..h.div_ceil(HIST_ROWS))
             .into_par_iter()
-            .map(|y| {
+            .map(|block| {
                 let mut hst = Hist::new();
-                for x in 0..w {
-                    let sr = map.pixel_solid_angle_sr(x, y);
-                    let l = luminance(map.image.get(x, y));
-                    if sr > 0.0 && l > 0.0 {
-                        let b = bin(l);
-                        hst.count[b] += 1;
-                        hst.sr[b] += sr;
-                        hst.energy[b] += l * sr;
+                for y in block * HIST_ROWS..((block + 1) * HIST_ROWS).min(h) {
+                    for x in 0..w {
+                        let sr = map.pixel_solid_angle_sr(x, y);
+                        let l = luminance(map.image.get(x, y));
+                        if sr > 0.0 && l > 0.0 {
+                            let b = bin(l);
+                            hst.count[b] += 1;
+                            hst.sr[b] += sr;
+                            hst.energy[b] += l * sr;
+                        }
                     }
                 }
                 hst
@@ -257,6 +265,21 @@ mod tests {
     use super::*;
     use crate::image::RgbImage;
     use crate::sphere::WorldFromEnv;
+
+    /// The statistics are the same bits on any number of threads (the histogram's blocks
+    /// are merged in order, not by rayon's thread-dependent reduction tree).
+    #[test]
+    fn statistics_do_not_depend_on_the_thread_count() {
+        let (w, h) = (512, 256);
+        let mut rng = crate::random::Pcg32::new(7, 0);
+        let data = (0..w * h).map(|_| [(rng.next_f64() * 3.0).exp2() as f32 * 0.1, rng.next_f64() as f32, (rng.next_f64() * 9.0).exp2() as f32]).collect();
+        let map = EnvMap::new(RgbImage::from_data(w, h, data), Projection::LatLong);
+        let on = |t: usize| serde_json::to_string(&crate::threads::with_threads(Some(t), || stats(&map)).unwrap()).unwrap();
+        let one = on(1);
+        for t in [2, 3, 8] {
+            assert_eq!(on(t), one, "{t} threads");
+        }
+    }
 
     #[test]
     fn delta_map() {
