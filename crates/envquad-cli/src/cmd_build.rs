@@ -3,8 +3,11 @@
 use crate::common::{check_outputs, load_map, show_progress, MapOptions};
 use clap::Args;
 use envquad::build::{build, BuildParams, HistoryRow, Method, Norm, Progress, Schedule, Steering};
-use envquad::Result;
+use envquad::{Error, Result};
 use std::path::{Path, PathBuf};
+
+/// `-m`'s default, the paper's M (the library's default is one rule).
+const DEFAULT_RULES: usize = 16;
 
 #[derive(Args)]
 pub struct BuildArgs {
@@ -19,7 +22,7 @@ pub struct BuildArgs {
     #[arg(long, default_value = "incremental", value_parser = ["incremental", "lloyd", "interleaved", "median-cut", "variance-min"])]
     pub method: String,
     /// Number of separate rules M for --method interleaved.
-    #[arg(short = 'm', long = "rules", default_value_t = 16)]
+    #[arg(short = 'm', long = "rules", default_value_t = DEFAULT_RULES)]
     pub m: usize,
     /// Termination threshold θ_T on the largest decentration, in degrees
     /// [default: a tenth of the radius of a cell of area 4π/N].
@@ -34,7 +37,7 @@ pub struct BuildArgs {
     /// Rounds k of alternating separate/composite steps for interleaved rules.
     #[arg(long, default_value_t = 4)]
     pub rounds: usize,
-    /// Perturbation cone half-angle α (radians) for the initial copies of interleaved rules.
+    /// Perturbation cone half-angle α (radians, in (0, π/2]) for the initial copies of interleaved rules.
     #[arg(long, default_value_t = 0.01)]
     pub alpha: f64,
     /// Norm of RGB used for centroids and for picking the heaviest light.
@@ -72,11 +75,45 @@ pub struct BuildArgs {
     pub map_opts: MapOptions,
 }
 
+/// Refuses, before any work, an option the chosen method would ignore (given with a value
+/// other than its default): `-m`, `--rounds` and `--alpha` are interleaved's; `--steering` and
+/// `--schedule` steer the insertions of incremental (and of interleaved's initial rule);
+/// `--threshold-deg`, `--seed`, `--max-iterations` and `--history` belong to the Voronoi
+/// methods (lloyd, incremental, interleaved), not to the peers. Also refuses an `--alpha`
+/// outside (0, π/2].
+fn check_method_options(a: &BuildArgs, method: Method) -> Result<()> {
+    // The defaults of the flags: the library's, but M.
+    let d = BuildParams { m: DEFAULT_RULES, ..Default::default() };
+    let interleaved = method == Method::Interleaved;
+    let inserts = matches!(method, Method::Incremental | Method::Interleaved);
+    let voronoi = method.is_voronoi();
+    let given: [(bool, String, bool, &str); 9] = [
+        (a.m != d.m, format!("-m {}", a.m), interleaved, "--method interleaved"),
+        (a.rounds != d.interleave_rounds, format!("--rounds {}", a.rounds), interleaved, "--method interleaved"),
+        (a.alpha != d.interleave_alpha_rad, format!("--alpha {}", a.alpha), interleaved, "--method interleaved"),
+        (a.steering != "auto", format!("--steering {}", a.steering), inserts, "--method incremental and interleaved"),
+        (a.schedule != "fixed", format!("--schedule {}", a.schedule), inserts, "--method incremental and interleaved"),
+        (a.threshold_deg.is_some(), format!("--threshold-deg {}", a.threshold_deg.unwrap_or_default()), voronoi, "--method lloyd, incremental and interleaved"),
+        (a.seed != d.seed, format!("--seed {}", a.seed), voronoi, "--method lloyd, incremental and interleaved"),
+        (a.max_iterations != d.max_iterations, format!("--max-iterations {}", a.max_iterations), voronoi, "--method lloyd, incremental and interleaved"),
+        (a.history.is_some(), "--history".to_string(), voronoi, "--method lloyd, incremental and interleaved"),
+    ];
+    if let Some((_, flag, _, applies)) = given.iter().find(|(g, _, ok, _)| *g && !ok) {
+        let why = if flag == "--history" { format!("{} has no relaxation history", method.name()) } else { format!("{} does not use it", method.name()) };
+        return Err(Error::invalid_argument(format!("{flag}: {why} (it is for {applies})")));
+    }
+    if interleaved && !(a.alpha > 0.0 && a.alpha <= std::f64::consts::FRAC_PI_2) {
+        return Err(Error::invalid_argument(format!(
+            "--alpha {}: the perturbation cone's half-angle is in radians and must be in (0, π/2] (0 < α ≤ 1.5708)",
+            a.alpha
+        )));
+    }
+    Ok(())
+}
+
 pub fn run(a: BuildArgs) -> Result<()> {
     let method = Method::parse(&a.method).unwrap_or(Method::Incremental);
-    if a.history.is_some() && !method.is_voronoi() {
-        return Err(envquad::Error::invalid_argument(format!("--history: {} has no relaxation history (it is for lloyd, incremental and interleaved)", method.name())));
-    }
+    check_method_options(&a, method)?;
     let params = BuildParams {
         method,
         n: a.n,

@@ -101,3 +101,50 @@ fn bench_takes_threads_and_prints_it() {
     child.wait().unwrap();
     assert_eq!(first, "threads: 1 (--threads)");
 }
+
+/// An option of `envquad build` that the chosen method would ignore is refused, naming it
+/// and the methods it is for; at its default value (a script passing `-m 16` always) it is
+/// accepted, and every option is accepted by a method that uses it.
+#[test]
+fn build_refuses_options_its_method_ignores() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r.json");
+    let refused: [(&str, &[&str], &str); 12] = [
+        ("incremental", &["-m", "4"], "-m 4: incremental does not use it (it is for --method interleaved)"),
+        ("lloyd", &["--rules", "4"], "-m 4: lloyd does not use it"),
+        ("median-cut", &["--rounds", "2"], "--rounds 2: median-cut does not use it (it is for --method interleaved)"),
+        ("incremental", &["--alpha", "0.05"], "--alpha 0.05: incremental does not use it"),
+        ("lloyd", &["--steering", "exact"], "--steering exact: lloyd does not use it (it is for --method incremental and interleaved)"),
+        ("lloyd", &["--schedule", "scaled"], "--schedule scaled: lloyd does not use it"),
+        ("variance-min", &["--steering", "coarse"], "--steering coarse: variance-min does not use it"),
+        ("median-cut", &["--threshold-deg", "2"], "--threshold-deg 2: median-cut does not use it (it is for --method lloyd, incremental and interleaved)"),
+        ("variance-min", &["--seed", "3"], "--seed 3: variance-min does not use it"),
+        ("median-cut", &["--max-iterations", "10"], "--max-iterations 10: median-cut does not use it"),
+        ("median-cut", &["--history", "h.csv"], "--history: median-cut has no relaxation history"),
+        ("interleaved", &["--alpha", "100"], "--alpha 100: the perturbation cone's half-angle is in radians and must be in (0, π/2]"),
+    ];
+    for (method, extra, msg) in refused {
+        let o = envquad(&[&["build", ASSET, "-n", "4", "--method", method, "-o", s(&out)][..], extra].concat());
+        assert_one_line_error(&o, 2, &[msg]);
+        assert!(!out.exists(), "{method} {extra:?}");
+    }
+    for alpha in ["0", "-0.1", "1.5708", "NaN"] {
+        let o = envquad(&["build", ASSET, "-n", "4", "--method", "interleaved", "-m", "2", &format!("--alpha={alpha}"), "-o", s(&out)]);
+        assert_one_line_error(&o, 2, &[&format!("--alpha {alpha}"), "(0, π/2]"]);
+    }
+    let accepted: [(&str, &[&str]); 5] = [
+        ("median-cut", &["-m", "16", "--seed", "1", "--rounds", "4", "--steering", "auto"]),
+        ("lloyd", &["--seed", "3", "--max-iterations", "50", "--threshold-deg", "3"]),
+        ("incremental", &["--steering", "exact", "--schedule", "scaled", "--seed", "2"]),
+        ("interleaved", &["-m", "2", "--rounds", "1", "--alpha", "0.2", "--steering", "coarse"]),
+        ("interleaved", &["-m", "2", "--rounds", "1", "--alpha", "1.5707963267948966"]),
+    ];
+    for (method, extra) in accepted {
+        ok(&envquad(&[&["build", ASSET, "-n", "4", "--method", method, "-q", "-o", s(&out)][..], extra].concat()));
+        let set = envquad::rule::read_rule_file(&out).unwrap();
+        assert_eq!(set.method["name"], method);
+        assert_eq!(set.rules.len(), if method == "interleaved" { 2 } else { 1 });
+    }
+    assert_eq!(envquad::rule::read_rule_file(&out).unwrap().method["alpha_rad"], std::f64::consts::FRAC_PI_2);
+}
+

@@ -106,7 +106,8 @@ pub struct BuildParams {
     pub max_iterations: usize,
     /// Rounds k of alternating separate/composite Lloyd steps for [`Method::Interleaved`] (paper: 4).
     pub interleave_rounds: usize,
-    /// Perturbation cone half-angle α for the initial copies of [`Method::Interleaved`], radians (paper: 0.01).
+    /// Perturbation cone half-angle α for the initial copies of [`Method::Interleaved`], radians
+    /// in (0, π/2] (paper: 0.01).
     pub interleave_alpha_rad: f64,
     /// Scalar norm of RGB radiance.
     pub norm: Norm,
@@ -359,8 +360,8 @@ fn validate(p: &BuildParams) -> Result<()> {
             return Err(Error::invalid_argument(format!("threshold must be a positive number of degrees, got {t}")));
         }
     }
-    if !(p.interleave_alpha_rad.is_finite() && p.interleave_alpha_rad >= 0.0) {
-        return Err(Error::invalid_argument("perturbation cone must be a non-negative angle"));
+    if !(p.interleave_alpha_rad > 0.0 && p.interleave_alpha_rad <= std::f64::consts::FRAC_PI_2) {
+        return Err(Error::invalid_argument(format!("the perturbation cone's half-angle α must be in (0, π/2] radians, got {}", p.interleave_alpha_rad)));
     }
     if p.threads == Some(0) {
         return Err(Error::invalid_argument("threads must be at least 1"));
