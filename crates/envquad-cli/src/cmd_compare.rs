@@ -398,9 +398,7 @@ const FIGURE6_M: usize = 16;
 /// Refuses, before any work, counts that would fail later: no normals for the irradiance
 /// error, and for the renders no eye rays or no reference shadow rays.
 fn check_numbers(a: &CompareArgs, render: bool) -> Result<()> {
-    if a.normals == 0 {
-        return Err(Error::invalid_argument("--normals: the irradiance error needs at least one normal"));
-    }
+    crate::cmd_eval::check_normals(a.normals)?;
     if a.threads == Some(0) {
         return Err(Error::invalid_argument("--threads must be at least 1"));
     }

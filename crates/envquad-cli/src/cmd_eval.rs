@@ -2,8 +2,8 @@
 
 use crate::common::{load_map, read_rule, MapOptions};
 use clap::Args;
-use envquad::eval::{evaluate, EvalOptions};
-use envquad::Result;
+use envquad::eval::{evaluate, EvalOptions, MAX_NORMALS};
+use envquad::{Error, Result};
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -14,7 +14,7 @@ pub struct EvalArgs {
     pub map: PathBuf,
     /// The rule file, or a map written by `envquad embed` (its embedded rule is used).
     pub rule: PathBuf,
-    /// Spherical Fibonacci normals for the irradiance error.
+    /// Spherical Fibonacci normals for the irradiance error, 1 to 1000000.
     #[arg(long, default_value_t = 4096)]
     pub normals: usize,
     /// Skip recomputing the Voronoi cells of the rule's directions (no decentration, no weight check).
@@ -31,6 +31,7 @@ pub struct EvalArgs {
 }
 
 pub fn run(mut a: EvalArgs) -> Result<()> {
+    check_normals(a.normals)?;
     let set = read_rule(&a.rule)?;
     a.map_opts = a.map_opts.or_rule_source(&set.source);
     let map = load_map(Some(&a.map), &a.map_opts)?;
@@ -77,5 +78,17 @@ pub fn run(mut a: EvalArgs) -> Result<()> {
         println!("{}: {k} of {} lights {} weight 0 (wasted: empty cells or black pixels only)", r.label, r.n, if k == 1 { "has" } else { "have" });
     }
     println!("({:.2} s)", e.seconds);
+    Ok(())
+}
+
+/// Refuses, before any work, a `--normals` count the evaluation would refuse after loading
+/// the map: none, or more than [`MAX_NORMALS`] (minutes of work for no better estimate).
+pub fn check_normals(normals: usize) -> Result<()> {
+    if normals == 0 {
+        return Err(Error::invalid_argument("--normals: the irradiance error needs at least one normal"));
+    }
+    if normals > MAX_NORMALS {
+        return Err(Error::invalid_argument(format!("--normals {normals}: at most {MAX_NORMALS} normals for the irradiance error")));
+    }
     Ok(())
 }

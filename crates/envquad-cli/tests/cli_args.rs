@@ -148,3 +148,18 @@ fn build_refuses_options_its_method_ignores() {
     assert_eq!(envquad::rule::read_rule_file(&out).unwrap().method["alpha_rad"], std::f64::consts::FRAC_PI_2);
 }
 
+/// `eval --normals` above 10⁶ (minutes of work) is refused before the map is read, as is 0;
+/// `compare` takes the same bound.
+#[test]
+fn eval_caps_the_number_of_normals() {
+    let dir = tempfile::tempdir().unwrap();
+    let rule = dir.path().join("r.json");
+    ok(&envquad(&["build", ASSET, "-n", "4", "-q", "-o", s(&rule)]));
+    let o = envquad(&["eval", ASSET, s(&rule), "--normals", "100000000"]);
+    assert_one_line_error(&o, 2, &["--normals 100000000: at most 1000000 normals"]);
+    assert_one_line_error(&envquad(&["eval", ASSET, s(&rule), "--normals", "0"]), 2, &["--normals: the irradiance error needs at least one normal"]);
+    let o = envquad(&["compare", ASSET, "-n", "4", "--normals", "1000001", "--out", s(&dir.path().join("cmp"))]);
+    assert_one_line_error(&o, 2, &["--normals 1000001: at most 1000000 normals"]);
+    let v: serde_json::Value = serde_json::from_str(&ok(&envquad(&["eval", ASSET, s(&rule), "--normals", "64", "--json"]))).unwrap();
+    assert_eq!(v["normals"], 64);
+}

@@ -27,7 +27,8 @@ use rayon::prelude::*;
 /// Options of [`evaluate`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct EvalOptions {
-    /// Number of spherical Fibonacci normals for the irradiance error (≥ 1; default 4096).
+    /// Number of spherical Fibonacci normals for the irradiance error (1 to [`MAX_NORMALS`];
+    /// default 4096).
     pub normals: usize,
     /// Recompute the Voronoi cells of the rule's directions (decentration, weight check).
     pub voronoi: bool,
@@ -92,11 +93,18 @@ pub struct Evaluation {
     pub seconds: f64,
 }
 
+/// The most normals [`evaluate`] takes: each costs an exact irradiance (the horizon's pixels)
+/// and a sum over every light, so that 10⁶ already take about a minute on a 1k map.
+pub const MAX_NORMALS: usize = 1_000_000;
+
 /// Evaluates `set` against `map`, which must be the map it was built for (same size,
 /// projection, rotation and up axis; checked).
 pub fn evaluate(map: &EnvMap, set: &RuleSet, opts: &EvalOptions) -> Result<Evaluation> {
     if opts.normals == 0 {
         return Err(Error::invalid_argument("the irradiance error needs at least one normal"));
+    }
+    if opts.normals > MAX_NORMALS {
+        return Err(Error::invalid_argument(format!("at most {MAX_NORMALS} normals for the irradiance error, got {}", opts.normals)));
     }
     check_same_map(map, set)?;
     crate::threads::with_threads(opts.threads, || evaluate_in_pool(map, set, opts))?
