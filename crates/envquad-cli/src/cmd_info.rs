@@ -47,7 +47,11 @@ fn run_in_pool(a: InfoArgs) -> Result<()> {
     println!("luminance min/mean/max  {:.6e} / {:.6e} / {:.6e}  (median {:.6e})", s.min_luminance, s.mean_luminance, s.max_luminance, s.median_luminance);
     println!("total ∫ L dω (RGB)   [{:.6e}, {:.6e}, {:.6e}]  (luminance {:.6e})", s.total_rgb[0], s.total_rgb[1], s.total_rgb[2], s.total_luminance);
     println!("dynamic range        {:.4e}", s.dynamic_range);
-    println!("brightest direction  ({:+.5}, {:+.5}, {:+.5})  at pixel ({}, {})", d.x, d.y, d.z, s.brightest_pixel.0, s.brightest_pixel.1);
+    if s.all_black {
+        println!("brightest direction  none: no pixel is lit");
+    } else {
+        println!("brightest direction  ({:+.5}, {:+.5}, {:+.5})  at pixel ({}, {})", d.x, d.y, d.z, s.brightest_pixel.0, s.brightest_pixel.1);
+    }
     println!("black pixels         {}{}", s.black_pixels, if s.all_black { "  (the map is all black)" } else { "" });
     println!("clamped negatives    {}", map.source.clamped_negative_pixels);
     if map.source.zeroed_nonfinite_pixels > 0 {

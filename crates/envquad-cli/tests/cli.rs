@@ -133,6 +133,20 @@ fn bad_inputs_give_one_line_errors_and_no_output() {
     assert!(leftovers.iter().all(|n| !n.to_string_lossy().contains(".tmp")), "temp files left: {leftovers:?}");
 }
 
+/// `info` on a black map says that no pixel is lit instead of naming pixel (0, 0).
+#[test]
+fn info_on_a_black_map_names_no_brightest_pixel() {
+    let dir = tempfile::tempdir().unwrap();
+    let black = dir.path().join("black.pfm");
+    envquad::io::write_pfm(&black, &envquad::image::RgbImage::new(64, 32)).unwrap();
+    let text = ok(&envquad(&["info", black.to_str().unwrap()]));
+    let line = text.lines().find(|l| l.starts_with("brightest direction")).unwrap();
+    assert_eq!(line, "brightest direction  none: no pixel is lit");
+    assert!(text.contains("black pixels         2048  (the map is all black)"), "{text}");
+    let lit = ok(&envquad(&["info"]));
+    assert!(lit.lines().any(|l| l.starts_with("brightest direction  (") && l.contains("at pixel (")), "{lit}");
+}
+
 #[test]
 fn all_black_map_is_refused() {
     let dir = tempfile::tempdir().unwrap();
