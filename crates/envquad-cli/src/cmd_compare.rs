@@ -192,9 +192,9 @@ pub fn run(a: CompareArgs) -> Result<()> {
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "envquad {} compare, {} threads, methods {}, N = {:?}, {} irradiance normals, seed {}.\n",
+        "envquad {} compare, {}, methods {}, N = {:?}, {} irradiance normals, seed {}.\n",
         env!("CARGO_PKG_VERSION"),
-        a.threads.unwrap_or_else(rayon::current_num_threads),
+        crate::common::count(a.threads.unwrap_or_else(rayon::current_num_threads), "thread"),
         methods.iter().map(|m| m.name()).collect::<Vec<_>>().join(", "),
         ns,
         a.normals,

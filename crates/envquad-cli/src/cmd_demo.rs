@@ -131,8 +131,8 @@ pub fn run(a: DemoArgs) -> Result<()> {
 
     // Images, errors, panels.
     let mut md = format!(
-        "# envquad demo: Kollig & Keller Figure 6\n\nSpot on a plane under the embedded map (rooitou_park_1k.hdr), {width}×{height}, {spp} eye rays per pixel, seed {}, {} threads.\n\n",
-        a.seed, rows[0].out.stats.threads
+        "# envquad demo: Kollig & Keller Figure 6\n\nSpot on a plane under the embedded map (rooitou_park_1k.hdr), {width}×{height}, {spp} eye rays per pixel, seed {}, {}.\n\n",
+        a.seed, crate::common::count(rows[0].out.stats.threads, "thread")
     );
     let extra = serde_json::json!({ "resolution": [width, height], "spp": spp });
     let (table, csv, errors) = tabulate(&rows, &reference, &a.out, exposure, &extra)?;

@@ -184,7 +184,7 @@ pub fn say(line: &str) {
 pub fn summary_line(label: &str, out: &RenderOutput) -> String {
     let s = &out.stats;
     format!(
-        "{label}: {} eye rays, {:.2} M shadow rays traced, {:.2} M culled ({:.1}%), {:.0} shadow rays/pixel, {:.3} s, {:.1} Mrays/s ({} threads)",
+        "{label}: {} eye rays, {:.2} M shadow rays traced, {:.2} M culled ({:.1}%), {:.0} shadow rays/pixel, {:.3} s, {:.1} Mrays/s ({})",
         s.eye_rays,
         s.shadow_rays as f64 / 1e6,
         s.shadow_rays_culled as f64 / 1e6,
@@ -192,7 +192,7 @@ pub fn summary_line(label: &str, out: &RenderOutput) -> String {
         s.shadow_rays_per_pixel(),
         s.seconds,
         s.mrays_per_s(),
-        s.threads
+        crate::common::count(s.threads, "thread")
     )
 }
 

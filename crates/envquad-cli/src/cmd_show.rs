@@ -1,6 +1,6 @@
 //! `envquad show MAP RULE -o fig.png`: the rule's directions over the tone-mapped map.
 
-use crate::common::{check_exposure, check_outputs, check_rule_for_map, load_map, read_rule, MapOptions};
+use crate::common::{check_exposure, check_outputs, check_rule_for_map, count, load_map, read_rule, MapOptions};
 use clap::Args;
 use envquad::viz::{rule_overlay, OverlayOptions};
 use envquad::{Error, Result};
@@ -71,7 +71,7 @@ fn run_in_pool(a: ShowArgs) -> Result<()> {
     let set = read_rule(&a.rule)?;
     if let Some(j) = a.only_rule {
         if j >= set.rules.len() {
-            return Err(envquad::Error::invalid_argument(format!("--rule {j}: {} has {} rule(s)", a.rule.display(), set.rules.len())));
+            return Err(envquad::Error::invalid_argument(format!("--rule {j}: {} has {} (0 to {})", a.rule.display(), count(set.rules.len(), "rule"), set.rules.len() - 1)));
         }
     }
     let map = load_map(Some(&a.map), &a.map_opts.or_rule_source(&set.source))?;
@@ -79,6 +79,11 @@ fn run_in_pool(a: ShowArgs) -> Result<()> {
     let opts = OverlayOptions { width: a.width, exposure_stops: a.exposure, cells: a.cells, only_rule: a.only_rule, ..Default::default() };
     let (w, h, px) = rule_overlay(&map, &set, &opts);
     envquad::io::write_png_rgb8(&a.output, w, h, &px)?;
-    println!("wrote {} ({}x{}, {} rule(s) of {} lights)", a.output.display(), w, h, set.rules.len(), set.rules[0].lights.len());
+    let (m, lights) = (set.rules.len(), count(set.rules[0].lights.len(), "light"));
+    let drawn = match a.only_rule {
+        Some(j) => format!("rule {j} of {m}, {lights}"),
+        None => format!("{} of {lights}", count(m, "rule")),
+    };
+    println!("wrote {} ({}x{}, {drawn})", a.output.display(), w, h);
     Ok(())
 }

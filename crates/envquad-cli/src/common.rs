@@ -140,6 +140,11 @@ pub fn in_pool<R: Send>(threads: Option<usize>, f: impl FnOnce() -> Result<R> + 
     envquad::threads::with_threads(threads, f)?
 }
 
+/// `n` and a noun, plural unless `n` is 1: "1 thread", "2 threads".
+pub fn count(n: usize, noun: &str) -> String {
+    format!("{n} {noun}{}", if n == 1 { "" } else { "s" })
+}
+
 /// True when progress bars should be drawn (stderr is a terminal and not `--quiet`).
 pub fn show_progress(quiet: bool) -> bool {
     !quiet && std::io::stderr().is_terminal()

@@ -147,6 +147,24 @@ fn info_on_a_black_map_names_no_brightest_pixel() {
     assert!(lit.lines().any(|l| l.starts_with("brightest direction  (") && l.contains("at pixel (")), "{lit}");
 }
 
+/// `show`'s summary says what it drew: every rule of an interleaved file, or the one --rule
+/// chose ("rule 2 of 3, 8 lights"), with nouns in the singular for one.
+#[test]
+fn show_summary_names_the_rule_drawn() {
+    let dir = tempfile::tempdir().unwrap();
+    let asset = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/rooitou_park_1k.hdr");
+    let (inter, single, png) = (dir.path().join("i.json"), dir.path().join("s.json"), dir.path().join("x.png"));
+    ok(&envquad(&["build", asset, "--method", "interleaved", "-n", "8", "-m", "3", "--rounds", "1", "-q", "-o", inter.to_str().unwrap()]));
+    ok(&envquad(&["build", asset, "-n", "1", "-q", "-o", single.to_str().unwrap()]));
+    let show = |rule: &std::path::Path, extra: &[&str]| ok(&envquad(&[&["show", asset, rule.to_str().unwrap(), "--width", "64", "-o", png.to_str().unwrap()][..], extra].concat()));
+    let p = png.display();
+    assert_eq!(show(&inter, &[]).trim_end(), format!("wrote {p} (64x32, 3 rules of 8 lights)"));
+    assert_eq!(show(&inter, &["--rule", "2"]).trim_end(), format!("wrote {p} (64x32, rule 2 of 3, 8 lights)"));
+    assert_eq!(show(&single, &[]).trim_end(), format!("wrote {p} (64x32, 1 rule of 1 light)"));
+    let o = envquad(&["show", asset, inter.to_str().unwrap(), "--rule", "3", "-o", png.to_str().unwrap()]);
+    assert_one_line_error(&o, 2, &["--rule 3", "i.json has 3 rules (0 to 2)"]);
+}
+
 #[test]
 fn all_black_map_is_refused() {
     let dir = tempfile::tempdir().unwrap();

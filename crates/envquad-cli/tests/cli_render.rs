@@ -54,6 +54,20 @@ fn render_writes_exr_png_json_and_a_summary() {
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
 
+/// The summary names the thread count in the singular for one thread.
+#[test]
+fn render_summary_counts_threads_in_words() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = write_box(dir.path());
+    let out = dir.path().join("img.exr");
+    for (threads, want) in [("1", "Mrays/s (1 thread)"), ("2", "Mrays/s (2 threads)")] {
+        let mut args = vec!["render", "--mesh", s(&mesh), "--method", "quad", "--threads", threads, "-o", s(&out)];
+        args.extend(SMALL);
+        let text = ok(&envquad(&args));
+        assert!(text.lines().next().unwrap().ends_with(want), "{text}");
+    }
+}
+
 #[test]
 fn every_method_renders_and_compare_reports_errors() {
     let dir = tempfile::tempdir().unwrap();
