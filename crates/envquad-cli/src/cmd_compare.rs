@@ -192,9 +192,9 @@ pub fn run(a: CompareArgs) -> Result<()> {
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "envquad {} compare, {} threads, methods {}, N = {:?}, {} irradiance normals, seed {}.\n",
+        "envquad {} compare, {}, methods {}, N = {:?}, {} irradiance normals, seed {}.\n",
         env!("CARGO_PKG_VERSION"),
-        a.threads.unwrap_or_else(rayon::current_num_threads),
+        crate::common::count(a.threads.unwrap_or_else(rayon::current_num_threads), "thread"),
         methods.iter().map(|m| m.name()).collect::<Vec<_>>().join(", "),
         ns,
         a.normals,
@@ -398,9 +398,7 @@ const FIGURE6_M: usize = 16;
 /// Refuses, before any work, counts that would fail later: no normals for the irradiance
 /// error, and for the renders no eye rays or no reference shadow rays.
 fn check_numbers(a: &CompareArgs, render: bool) -> Result<()> {
-    if a.normals == 0 {
-        return Err(Error::invalid_argument("--normals: the irradiance error needs at least one normal"));
-    }
+    crate::cmd_eval::check_normals(a.normals)?;
     if a.threads == Some(0) {
         return Err(Error::invalid_argument("--threads must be at least 1"));
     }

@@ -1,0 +1,165 @@
+//! The command line itself: parse errors as one line, `--threads` wherever a subcommand
+//! works in parallel, options that do not apply to the chosen method refused, ranges of
+//! numeric options.
+
+mod common;
+
+use common::*;
+
+const ASSET: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/rooitou_park_1k.hdr");
+
+/// Every parse error is one line, `envquad: <problem> (see 'envquad <subcommand> --help')`,
+/// status 2, with clap's suggestions folded in; --help and --version are unchanged.
+#[test]
+fn parse_errors_are_one_line_naming_the_argument() {
+    let cases: [(&[&str], &[&str]); 9] = [
+        (&["build", "--projection", "bogus", "x.hdr"], &["invalid value 'bogus' for '--projection <PROJECTION>'", "unknown projection"]),
+        (&["build", "-n", "abc", "x.hdr"], &["invalid value 'abc' for '--lights <N>'"]),
+        // A negative number is a bad value of -n, not an unknown flag "-1".
+        (&["build", "-n", "-1", "x.hdr"], &["invalid value '-1' for '--lights <N>'"]),
+        (&["export", "--to", "bogus", "r.json"], &["invalid value 'bogus' for '--to <TARGET>'", "mitsuba"]),
+        (&["build", "--method", "lloid", "-o", "r.json"], &["possible values: incremental, lloyd", "a similar value exists: 'lloyd'"]),
+        (&["build", "--threds", "2", "-o", "r.json"], &["unexpected argument '--threds'", "a similar argument exists: '--threads'"]),
+        (&["build"], &["the following required arguments were not provided: --output <OUTPUT>"]),
+        (&["info", "--json", "--json"], &["'--json' cannot be used multiple times"]),
+        (&["bogus"], &["unrecognized subcommand 'bogus'", "(see 'envquad --help')"]),
+    ];
+    for (args, what) in cases {
+        let o = envquad(args);
+        assert_one_line_error(&o, 2, what);
+        let e = stderr(&o);
+        assert!(!e.contains("error:") && !e.contains("Usage:") && !e.contains("For more information"), "{args:?}: {e}");
+        if args[0] != "bogus" {
+            assert!(e.trim_end().ends_with(&format!("(see 'envquad {} --help')", args[0])), "{args:?}: {e}");
+        }
+    }
+    let o = envquad(&["build", "--help"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(stdout(&o).contains("Usage: envquad build [OPTIONS] --output <OUTPUT> [MAP]"), "{}", stdout(&o));
+    let o = envquad(&["--version"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(stdout(&o).trim(), format!("envquad {}", env!("CARGO_PKG_VERSION")));
+}
+
+/// show, convert, info and embed take `--threads` as build does: 0 is refused with build's
+/// message before any work, 1 gives the same output as all cores.
+#[test]
+fn threads_is_taken_wherever_work_runs_in_parallel() {
+    let dir = tempfile::tempdir().unwrap();
+    let rule = dir.path().join("r.json");
+    ok(&envquad(&["build", ASSET, "-n", "8", "-q", "-o", s(&rule)]));
+    let png = |name: &str| dir.path().join(name);
+    let (p0, p1, pd) = (png("0.png"), png("1.png"), png("d.png"));
+    let (c0, c1, cd) = (png("0.pfm"), png("1.pfm"), png("d.pfm"));
+    let (e0, e1, ed) = (png("0.exr"), png("1.exr"), png("d.exr"));
+    let commands: [(Vec<&str>, Vec<&str>); 4] = [
+        (vec!["show", ASSET, s(&rule), "--width", "64", "--cells", "-o"], vec![s(&p0), s(&p1), s(&pd)]),
+        (vec!["convert", ASSET, "--to", "cube", "--width", "48"], vec![s(&c0), s(&c1), s(&cd)]),
+        (vec!["info", ASSET, "--json"], vec![]),
+        (vec!["embed", ASSET, s(&rule), "-q", "-o"], vec![s(&e0), s(&e1), s(&ed)]),
+    ];
+    for (args, outs) in &commands {
+        let with = |threads: Option<&str>, out: Option<&&str>| {
+            let mut v = args.clone();
+            v.extend(out);
+            if let Some(t) = threads {
+                v.extend(["--threads", t]);
+            }
+            envquad(&v)
+        };
+        let o = with(Some("0"), outs.first());
+        assert_one_line_error(&o, 2, &["threads must be at least 1"]);
+        if let Some(out) = outs.first() {
+            assert!(!std::path::Path::new(out).exists(), "{args:?}: output after --threads 0");
+        }
+        let one = ok(&with(Some("1"), outs.get(1)));
+        let all = ok(&with(None, outs.get(2)));
+        if args[0] == "info" {
+            assert_eq!(one, all);
+            assert!(one.contains("\"total_rgb\""), "{one}");
+        } else {
+            let (a, b) = (std::fs::read(outs[1]).unwrap(), std::fs::read(outs[2]).unwrap());
+            assert!(a.len() > 1000 && a == b, "{args:?}: --threads 1 changed the output");
+        }
+    }
+}
+
+/// `bench --threads 1` runs on one thread and says so in its header (PERFORMANCE.md's
+/// instruction counts are for one thread); 0 is refused.
+#[test]
+fn bench_takes_threads_and_prints_it() {
+    use std::io::BufRead;
+    assert_one_line_error(&envquad(&["bench", "--no-large", "--threads", "0"]), 2, &["threads must be at least 1"]);
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_envquad"))
+        .args(["bench", "--no-large", "--repeat", "1", "--threads", "1"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let first = std::io::BufReader::new(child.stdout.take().unwrap()).lines().next().unwrap().unwrap();
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(first, "threads: 1 (--threads)");
+}
+
+/// An option of `envquad build` that the chosen method would ignore is refused, naming it
+/// and the methods it is for; at its default value (a script passing `-m 16` always) it is
+/// accepted, and every option is accepted by a method that uses it.
+#[test]
+fn build_refuses_options_its_method_ignores() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r.json");
+    let refused: [(&str, &[&str], &str); 12] = [
+        ("incremental", &["-m", "4"], "-m 4: incremental does not use it (it is for --method interleaved)"),
+        ("lloyd", &["--rules", "4"], "-m 4: lloyd does not use it"),
+        ("median-cut", &["--rounds", "2"], "--rounds 2: median-cut does not use it (it is for --method interleaved)"),
+        ("incremental", &["--alpha", "0.05"], "--alpha 0.05: incremental does not use it"),
+        ("lloyd", &["--steering", "exact"], "--steering exact: lloyd does not use it (it is for --method incremental and interleaved)"),
+        ("lloyd", &["--schedule", "scaled"], "--schedule scaled: lloyd does not use it"),
+        ("variance-min", &["--steering", "coarse"], "--steering coarse: variance-min does not use it"),
+        ("median-cut", &["--threshold-deg", "2"], "--threshold-deg 2: median-cut does not use it (it is for --method lloyd, incremental and interleaved)"),
+        ("variance-min", &["--seed", "3"], "--seed 3: variance-min does not use it"),
+        ("median-cut", &["--max-iterations", "10"], "--max-iterations 10: median-cut does not use it"),
+        ("median-cut", &["--history", "h.csv"], "--history: median-cut has no relaxation history"),
+        ("interleaved", &["--alpha", "100"], "--alpha 100: the perturbation cone's half-angle is in radians and must be in (0, π/2]"),
+    ];
+    for (method, extra, msg) in refused {
+        let o = envquad(&[&["build", ASSET, "-n", "4", "--method", method, "-o", s(&out)][..], extra].concat());
+        assert_one_line_error(&o, 2, &[msg]);
+        assert!(!out.exists(), "{method} {extra:?}");
+    }
+    for alpha in ["0", "-0.1", "1.5708", "NaN"] {
+        let o = envquad(&["build", ASSET, "-n", "4", "--method", "interleaved", "-m", "2", &format!("--alpha={alpha}"), "-o", s(&out)]);
+        assert_one_line_error(&o, 2, &[&format!("--alpha {alpha}"), "(0, π/2]"]);
+    }
+    let accepted: [(&str, &[&str]); 5] = [
+        ("median-cut", &["-m", "16", "--seed", "1", "--rounds", "4", "--steering", "auto"]),
+        ("lloyd", &["--seed", "3", "--max-iterations", "50", "--threshold-deg", "3"]),
+        ("incremental", &["--steering", "exact", "--schedule", "scaled", "--seed", "2"]),
+        ("interleaved", &["-m", "2", "--rounds", "1", "--alpha", "0.2", "--steering", "coarse"]),
+        ("interleaved", &["-m", "2", "--rounds", "1", "--alpha", "1.5707963267948966"]),
+    ];
+    for (method, extra) in accepted {
+        ok(&envquad(&[&["build", ASSET, "-n", "4", "--method", method, "-q", "-o", s(&out)][..], extra].concat()));
+        let set = envquad::rule::read_rule_file(&out).unwrap();
+        assert_eq!(set.method["name"], method);
+        assert_eq!(set.rules.len(), if method == "interleaved" { 2 } else { 1 });
+    }
+    assert_eq!(envquad::rule::read_rule_file(&out).unwrap().method["alpha_rad"], std::f64::consts::FRAC_PI_2);
+}
+
+/// `eval --normals` above 10⁶ (minutes of work) is refused before the map is read, as is 0;
+/// `compare` takes the same bound.
+#[test]
+fn eval_caps_the_number_of_normals() {
+    let dir = tempfile::tempdir().unwrap();
+    let rule = dir.path().join("r.json");
+    ok(&envquad(&["build", ASSET, "-n", "4", "-q", "-o", s(&rule)]));
+    let o = envquad(&["eval", ASSET, s(&rule), "--normals", "100000000"]);
+    assert_one_line_error(&o, 2, &["--normals 100000000: at most 1000000 normals"]);
+    assert_one_line_error(&envquad(&["eval", ASSET, s(&rule), "--normals", "0"]), 2, &["--normals: the irradiance error needs at least one normal"]);
+    let o = envquad(&["compare", ASSET, "-n", "4", "--normals", "1000001", "--out", s(&dir.path().join("cmp"))]);
+    assert_one_line_error(&o, 2, &["--normals 1000001: at most 1000000 normals"]);
+    let v: serde_json::Value = serde_json::from_str(&ok(&envquad(&["eval", ASSET, s(&rule), "--normals", "64", "--json"]))).unwrap();
+    assert_eq!(v["normals"], 64);
+}
