@@ -24,11 +24,28 @@ fn info_on_the_embedded_map() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["width"], 1024);
     assert_eq!(v["height"], 512);
-    assert_eq!(v["projection"], "lat-long");
+    assert_eq!(v["projection"], "latlong");
     let total = v["total_rgb"][1].as_f64().unwrap();
     assert!(total > 9.0 && total < 10.5, "total green {total}");
     let o = envquad(&["info"]);
     assert!(String::from_utf8_lossy(&o.stdout).contains("brightest direction"));
+}
+
+/// `info --json` names the projection as the table, the rule file and `--projection` do,
+/// for every projection (a constant map written in each shape, read with `--projection`).
+#[test]
+fn info_json_names_projections_as_the_table_and_projection_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, w, h) in [("latlong", 16, 8), ("cube", 4, 24), ("hcross", 16, 12), ("vcross", 12, 16), ("angular", 8, 8), ("mirrorball", 8, 8)] {
+        let p = dir.path().join(format!("{name}.pfm"));
+        envquad::io::write_image(&p, &envquad::image::RgbImage::from_data(w, h, vec![[1.0; 3]; w * h])).unwrap();
+        let o = envquad(&["info", s(&p), "--json", "--projection", name]);
+        let v: serde_json::Value = serde_json::from_str(&ok(&o)).unwrap();
+        assert_eq!(v["projection"], name, "{name}");
+        let table = ok(&envquad(&["info", s(&p), "--projection", name]));
+        let line = table.lines().find(|l| l.starts_with("projection")).unwrap();
+        assert_eq!(line.split_whitespace().nth(1), Some(name), "{line}");
+    }
 }
 
 #[test]

@@ -204,3 +204,20 @@ fn envmap_pixel_of_direction_is_consistent() {
     }
     assert!(EnvMap::try_new(RgbImage::new(10, 4), Projection::LatLong, "m.hdr").is_err());
 }
+
+/// A projection serializes (`info --json`, `stats`) as the name `--projection` takes, and
+/// reads back from it; other spellings are refused.
+#[test]
+fn projections_serialize_as_their_command_line_names() {
+    let names = ["latlong", "cube", "hcross", "vcross", "angular", "mirrorball"];
+    for (p, name) in Projection::ALL.into_iter().zip(names) {
+        assert_eq!(p.name(), name);
+        assert_eq!(serde_json::to_value(p).unwrap(), serde_json::json!(name));
+        assert_eq!(serde_json::from_value::<Projection>(serde_json::json!(name)).unwrap(), p);
+        assert_eq!(Projection::parse(name).unwrap(), p);
+    }
+    for old in ["lat-long", "cube-strip", "horizontal-cross", "mirror-ball"] {
+        let e = serde_json::from_value::<Projection>(serde_json::json!(old)).unwrap_err().to_string();
+        assert!(e.contains(&format!("unknown projection '{old}'")), "{e}");
+    }
+}

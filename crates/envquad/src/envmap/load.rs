@@ -126,8 +126,8 @@ pub fn detect_by_aspect(width: usize, height: usize) -> std::result::Result<Proj
         ));
     }
     Err(format!(
-        "cannot tell the projection of a {width}x{height} image: expected 2:1 (lat-long), 1:6 (cube strip), 4:3 (horizontal cross), \
-         3:4 (vertical cross) or 1:1 with --projection angular|mirrorball"
+        "cannot tell the projection of a {width}x{height} image: expected 2:1 (latlong), 1:6 (cube), 4:3 (hcross), \
+         3:4 (vcross) or 1:1 with --projection angular|mirrorball"
     ))
 }
 

@@ -12,8 +12,10 @@ use crate::sphere::{direction_from_uv, uv_from_direction, Vec3};
 use std::f64::consts::PI;
 
 /// A layout of the sphere on a rectangular image.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
+///
+/// Serialized (`envquad info --json`, rule files) as its [`Projection::name`], the name
+/// `--projection` takes: `latlong`, `cube`, `hcross`, `vcross`, `angular`, `mirrorball`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Projection {
     /// Equirectangular 2:1 map in the canonical parametrisation (README "Conventions"):
     /// `θ = π v`, `φ = 2π u`, direction `(sin φ sin θ, cos θ, −cos φ sin θ)`.
@@ -224,6 +226,19 @@ impl Projection {
         };
         self.check_size(width, h).map_err(|m| Error::invalid_argument(format!("width {width} does not fit the {} projection: {m}", self.name())))?;
         Ok(h)
+    }
+}
+
+impl serde::Serialize for Projection {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Projection {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let s = <std::borrow::Cow<'de, str>>::deserialize(d)?;
+        Projection::parse(&s).map_err(|e| serde::de::Error::custom(e.to_string().trim_start_matches("invalid argument: ").to_string()))
     }
 }
 

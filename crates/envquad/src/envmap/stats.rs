@@ -281,7 +281,7 @@ mod tests {
         let s2 = stats(&rot);
         assert!((s2.brightest_direction - rot.world_from_env.apply(s.brightest_direction)).length() < 1e-12);
         let json = serde_json::to_string(&s).unwrap();
-        assert!(json.contains("\"brightest_pixel\":[8,8]") && json.contains("\"projection\":\"lat-long\""), "{json}");
+        assert!(json.contains("\"brightest_pixel\":[8,8]") && json.contains("\"projection\":\"latlong\""), "{json}");
     }
 
     /// The histogram-based numbers against a brute-force sort, on a map with 30 stops of
