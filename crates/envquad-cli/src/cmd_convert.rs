@@ -36,7 +36,9 @@ pub fn run(a: ConvertArgs) -> Result<()> {
     // --up/--rotate: the output is the input seen in the canonical frame (README "Conventions").
     let to_world = !map.world_from_env.is_identity();
     let out = envquad::envmap::convert_with(&map, a.to, width, &ConvertOptions { to_world, ..Default::default() })?;
-    envquad::io::write_image(&a.output, &out.image)?;
+    // An .exr output records its projection (envquadProjection), so that angular and
+    // mirror-ball maps read back without --projection.
+    envquad::envmap::write_map(&a.output, &out)?;
     let (t0, t1) = (map.total_rgb(), out.total_rgb());
     let rel = |c: usize| if t0[c] > 0.0 { (t1[c] - t0[c]) / t0[c] * 100.0 } else { 0.0 };
     let frame = if to_world { format!(", in the canonical frame: up {} read as +Y, rotated {}° about +Y", map.world_from_env.up.name(), map.world_from_env.rotate_deg) } else { String::new() };

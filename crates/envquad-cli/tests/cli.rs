@@ -158,3 +158,37 @@ fn all_black_map_is_refused() {
     let o = envquad(&["build", black.to_str().unwrap(), "-o", dir.path().join("r.json").to_str().unwrap()]);
     assert_one_line_error(&o, 4, &["the map is black"]);
 }
+
+/// The three per-channel changes of ∫ L dω, in %, that `convert` prints.
+fn reported_changes(line: &str) -> [f64; 3] {
+    let rest = line.split("changed by ").nth(1).unwrap_or_else(|| panic!("no change in {line:?}"));
+    let v: Vec<f64> = rest.split(" / ").take(3).map(|t| t.trim().trim_end_matches(" (R/G/B)").trim_end_matches('%').parse().unwrap()).collect();
+    [v[0], v[1], v[2]]
+}
+
+/// `convert` to an angular or mirror-ball .exr records the projection (envquadProjection):
+/// the output reads back without `--projection`, and its ∫ L dω is the one convert reported.
+#[test]
+fn angular_and_mirror_ball_exr_read_back_without_projection() {
+    let Some(src) = shared("hdri/rooitou_park_1k.hdr") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let total = |p: &std::path::Path| -> (String, [f64; 3]) {
+        let v: serde_json::Value = serde_json::from_str(&ok(&envquad(&["info", s(p), "--json"]))).unwrap();
+        let t = &v["total_rgb"];
+        (v["projection"].as_str().unwrap().to_string(), [0, 1, 2].map(|c| t[c].as_f64().unwrap()))
+    };
+    let (_, t0) = total(&src);
+    for name in ["angular", "mirrorball"] {
+        let out = dir.path().join(format!("{name}.exr"));
+        let line = ok(&envquad(&["convert", s(&src), s(&out), "--to", name, "--width", "512"]));
+        let reported = reported_changes(&line);
+        let (projection, t1) = total(&out);
+        assert_eq!(projection, name);
+        for c in 0..3 {
+            let change = (t1[c] - t0[c]) / t0[c] * 100.0;
+            // The same total convert measured (printed to 0.001%), and a small one.
+            assert!((change - reported[c]).abs() <= 0.0006, "{name} channel {c}: read back {change:+.5}%, convert said {:+.3}%", reported[c]);
+            assert!(change.abs() < 0.5, "{name} channel {c}: {change:+.4}%");
+        }
+    }
+}

@@ -1,9 +1,9 @@
 //! `envmap::load`: projection detection (EXR attribute, aspect ratio), `--projection`
 //! validation, six face files, SourceInfo, rotation and Z-up.
 
-use envquad::envmap::{convert, load, stats, CubeFace, EnvMap, LoadOptions, Projection};
+use envquad::envmap::{convert, load, stats, write_map, CubeFace, EnvMap, LoadOptions, Projection};
 use envquad::image::RgbImage;
-use envquad::io::write_pfm;
+use envquad::io::{write_exr_envmap, write_pfm, ExrEnvmap};
 use envquad::sphere::{angle_between, UpAxis, Vec3, WorldFromEnv};
 use envquad::Error;
 use std::path::{Path, PathBuf};
@@ -239,4 +239,51 @@ fn rotation_and_z_up_move_the_brightest_direction() {
         // The stats' brightest pixel itself does not move: only its direction.
         assert_eq!(stats(&rot).brightest_pixel, stats(&base).brightest_pixel);
     }
+}
+
+/// `write_map` records every projection in the EXR header (`envquadProjection`, and
+/// `envmap` for lat-long and cube), `load` reads it back without `--projection` and with the
+/// same pixels; an explicit `--projection` still wins; an attribute that does not fit the
+/// image, names no projection or contradicts `envmap` is a one-line error naming the file.
+#[test]
+fn exr_projection_attribute_round_trips_every_projection() {
+    let dir = tempfile::tempdir().unwrap();
+    for (p, w, h) in [(Projection::LatLong, 16, 8), (Projection::CubeStrip, 4, 24), (Projection::HorizontalCross, 16, 12), (Projection::VerticalCross, 12, 16), (Projection::Angular, 8, 8), (Projection::MirrorBall, 8, 8)] {
+        let path = dir.path().join(format!("{}.exr", p.name()));
+        let map = EnvMap::new(gradient(w, h), p);
+        write_map(&path, &map).unwrap();
+        let back = load(&path, &LoadOptions::default()).unwrap();
+        assert_eq!(back.projection, p, "{}", p.name());
+        assert_eq!(back.image, map.image, "{}: pixels bit for bit", p.name());
+        let meta = envquad::io::read_image(&path, &Default::default()).unwrap().meta;
+        assert_eq!(meta.exr_projection.as_deref(), Some(p.name()));
+        let envmap = match p {
+            Projection::LatLong => Some(ExrEnvmap::LatLong),
+            Projection::CubeStrip => Some(ExrEnvmap::Cube),
+            _ => None,
+        };
+        assert_eq!(meta.exr_envmap, envmap, "{}", p.name());
+    }
+    // An explicit --projection wins over the attribute.
+    let ang = dir.path().join("angular.exr");
+    assert_eq!(load(&ang, &opts(Some(Projection::MirrorBall))).unwrap().projection, Projection::MirrorBall);
+    // The attribute against the image's shape.
+    let bad = dir.path().join("bad.exr");
+    write_exr_envmap(&bad, &gradient(8, 8), None, Some("latlong")).unwrap();
+    let e = load(&bad, &LoadOptions::default()).unwrap_err();
+    let msg = e.to_string();
+    assert!(matches!(e, Error::InvalidInput { .. }) && msg.contains("bad.exr") && msg.contains("envquadProjection attribute says latlong") && msg.contains("8x8") && msg.contains("2:1"), "{msg}");
+    assert_eq!(msg.lines().count(), 1, "{msg}");
+    // A name envquad does not know.
+    write_exr_envmap(&bad, &gradient(8, 8), None, Some("fisheye")).unwrap();
+    let e = load(&bad, &LoadOptions::default()).unwrap_err();
+    let msg = e.to_string();
+    assert!(matches!(e, Error::Format { .. }) && msg.contains("bad.exr") && msg.contains("unknown projection 'fisheye'"), "{msg}");
+    // The attribute against OpenEXR's envmap.
+    write_exr_envmap(&bad, &gradient(4, 24), Some(ExrEnvmap::LatLong), Some("cube")).unwrap();
+    let msg = load(&bad, &LoadOptions::default()).unwrap_err().to_string();
+    assert!(msg.contains("bad.exr") && msg.contains("says cube but its envmap attribute says latlong"), "{msg}");
+    // Without any attribute a square EXR stays ambiguous, as before.
+    write_exr_envmap(&bad, &gradient(8, 8), None, None).unwrap();
+    assert!(load(&bad, &LoadOptions::default()).unwrap_err().to_string().contains("--projection angular or --projection mirrorball"));
 }

@@ -6,9 +6,13 @@
 //! 1. `--projection` ([`LoadOptions::projection`]) wins, but must fit the image
 //!    ([`Projection::check_size`]): a 1000×700 "lat-long" is an error naming the file and
 //!    its size, never a silent stretch.
-//! 2. Otherwise an OpenEXR `envmap` attribute decides: `ENVMAP_LATLONG` → lat-long,
+//! 2. Otherwise envquad's own OpenEXR attribute `envquadProjection`
+//!    ([`EXR_PROJECTION_ATTRIBUTE`], written by [`write_map`] for every projection: OpenEXR's
+//!    `envmap` only knows lat-long and cube) decides; the size must fit it, a name envquad
+//!    does not know is an error, and so is an `envmap` attribute that says otherwise.
+//! 3. Otherwise an OpenEXR `envmap` attribute decides: `ENVMAP_LATLONG` → lat-long,
 //!    `ENVMAP_CUBE` → OpenEXR's cube strip (and the size must fit it).
-//! 3. Otherwise the aspect ratio: 2:1 lat-long, 1:6 cube strip, 4:3 horizontal cross,
+//! 4. Otherwise the aspect ratio: 2:1 lat-long, 1:6 cube strip, 4:3 horizontal cross,
 //!    3:4 vertical cross. A square image is ambiguous (angular map or mirror ball) and is
 //!    refused with a message asking for `--projection angular` or `--projection mirrorball`.
 //!
@@ -39,7 +43,7 @@
 use super::{EnvMap, Projection, SourceInfo};
 use crate::error::{Error, Result};
 use crate::image::RgbImage;
-use crate::io::{read_image, ExrEnvmap, LoadedImage, ReadOptions};
+use crate::io::{read_image, write_exr_envmap, write_image, ExrEnvmap, LoadedImage, ReadOptions, EXR_PROJECTION_ATTRIBUTE};
 use crate::sphere::{UpAxis, WorldFromEnv};
 use std::path::{Path, PathBuf};
 
@@ -83,17 +87,38 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<EnvMap> {
             p
         }
         None if face_set => Projection::CubeStrip,
-        None => match meta.exr_envmap {
-            Some(attr) => {
-                let p = match attr {
-                    ExrEnvmap::LatLong => Projection::LatLong,
-                    ExrEnvmap::Cube => Projection::CubeStrip,
-                };
-                p.check_size(w, h).map_err(|m| Error::invalid_input(&name, format!("its envmap attribute says {}, but {m}", p.name())))?;
-                p
+        None => {
+            let envmap = meta.exr_envmap.map(|attr| match attr {
+                ExrEnvmap::LatLong => Projection::LatLong,
+                ExrEnvmap::Cube => Projection::CubeStrip,
+            });
+            let recorded = match meta.exr_projection.as_deref() {
+                Some(s) => Some(Projection::parse(s).map_err(|_| {
+                    Error::format(
+                        path,
+                        format!("its {EXR_PROJECTION_ATTRIBUTE} attribute names an unknown projection '{s}' (expected one of latlong, cube, hcross, vcross, angular, mirrorball)"),
+                    )
+                })?),
+                None => None,
+            };
+            match (recorded, envmap) {
+                (Some(r), Some(e)) if r != e => {
+                    return Err(Error::invalid_input(
+                        &name,
+                        format!("its {EXR_PROJECTION_ATTRIBUTE} attribute says {} but its envmap attribute says {}: pass --projection", r.name(), e.name()),
+                    ))
+                }
+                (Some(p), _) => {
+                    p.check_size(w, h).map_err(|m| Error::invalid_input(&name, format!("its {EXR_PROJECTION_ATTRIBUTE} attribute says {}, but {m}", p.name())))?;
+                    p
+                }
+                (None, Some(p)) => {
+                    p.check_size(w, h).map_err(|m| Error::invalid_input(&name, format!("its envmap attribute says {}, but {m}", p.name())))?;
+                    p
+                }
+                (None, None) => detect_by_aspect(w, h).map_err(|m| Error::invalid_input(&name, m))?,
             }
-            None => detect_by_aspect(w, h).map_err(|m| Error::invalid_input(&name, m))?,
-        },
+        }
     };
     let file = if face_set { format!("{name} (with its 5 sibling cube faces)") } else { name };
     Ok(EnvMap {
@@ -108,6 +133,24 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<EnvMap> {
             zeroed_nonfinite_pixels: meta.zeroed_nonfinite_pixels,
         },
     })
+}
+
+/// Writes `map`'s pixels to `path` by its extension ([`write_image`]); an OpenEXR file
+/// (`.exr`) also records the projection: OpenEXR's `envmap` attribute for lat-long and cube
+/// maps and envquad's [`EXR_PROJECTION_ATTRIBUTE`] for every projection, so that [`load`]
+/// reads an angular or mirror-ball map back without `--projection`. The orientation
+/// (`world_from_env`) is not recorded.
+pub fn write_map(path: &Path, map: &EnvMap) -> Result<()> {
+    let exr = path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("exr"));
+    if !exr {
+        return write_image(path, &map.image);
+    }
+    let envmap = match map.projection {
+        Projection::LatLong => Some(ExrEnvmap::LatLong),
+        Projection::CubeStrip => Some(ExrEnvmap::Cube),
+        _ => None,
+    };
+    write_exr_envmap(path, &map.image, envmap, Some(map.projection.name()))
 }
 
 /// The projection an image's aspect ratio implies, or why none does.
@@ -191,6 +234,7 @@ fn read_face_set(files: &[PathBuf; 6], opts: &ReadOptions) -> Result<LoadedImage
         meta.zeroed_nonfinite_pixels += li.meta.zeroed_nonfinite_pixels;
     }
     meta.exr_envmap = None;
+    meta.exr_projection = None;
     Ok(LoadedImage { image: RgbImage::from_data(sof, 6 * sof, data), meta })
 }
 

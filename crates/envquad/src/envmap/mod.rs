@@ -34,7 +34,8 @@
 //! [`SolidAngleTable`] (parallel) instead; `EnvMap` holds no cache, so it stays plain data
 //! that can be built with a struct literal.
 //! - [`SolidAngleTable`]: every pixel's exact solid angle, computed once in parallel.
-//! - [`load`]: read a file, detect or check its projection, set `world_from_env`.
+//! - [`load`]: read a file, detect or check its projection, set `world_from_env`;
+//!   [`write_map`]: write one, recording its projection in an OpenEXR header.
 //! - [`convert`]: energy-preserving resampling to another projection or size.
 //! - [`stats`]: luminance range, totals, brightest direction ([`MapStats`]).
 
@@ -50,7 +51,7 @@ mod stats;
 
 pub use convert::{convert, convert_with, ConvertOptions, Filter};
 pub use cube::CubeFace;
-pub use load::{detect_by_aspect, load, LoadOptions};
+pub use load::{detect_by_aspect, load, write_map, LoadOptions};
 pub use projection::{latlong_row_solid_angle, Projection};
 pub use stats::{stats, MapStats};
 

@@ -8,7 +8,8 @@
 //! with every non-ASCII character escaped as `\uXXXX` (an EXR `string` holds bytes; ASCII
 //! JSON reads back the same in any reader). The pixels are the map exactly as envquad reads
 //! it (`float` R, G, B, ZIP, lossless), with the `envmap` attribute for lat-long and cube
-//! maps, so a renderer given the file sees the values the rule was built from.
+//! maps and envquad's `envquadProjection` ([`crate::io::EXR_PROJECTION_ATTRIBUTE`]) for
+//! every projection, so a renderer given the file sees the values the rule was built from.
 
 use crate::envmap::Projection;
 use crate::error::{Error, Result};
@@ -71,6 +72,7 @@ pub fn embedded_rule_exr_bytes(image: &RgbImage, projection: Projection, set: &R
     };
     let mut attributes = LayerAttributes { environment_map, ..LayerAttributes::default() };
     attributes.other.insert(Text::new_or_panic(EMBED_ATTRIBUTE), AttributeValue::Text(text));
+    attributes.other.insert(Text::new_or_panic(crate::io::EXR_PROJECTION_ATTRIBUTE), AttributeValue::Text(Text::new_or_panic(projection.name())));
     let w = image.width;
     let channels = SpecificChannels::rgb(|pos: ::exr::math::Vec2<usize>| {
         let p = image.data[pos.y() * w + pos.x()];

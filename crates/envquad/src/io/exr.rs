@@ -21,7 +21,7 @@ use ::exr::prelude::{
     WritableImage,
 };
 use ::exr::prelude::Compression;
-use ::exr::meta::attribute::EnvironmentMap;
+use ::exr::meta::attribute::{AttributeValue, EnvironmentMap, Text};
 use ::exr::meta::header::Header;
 use ::exr::meta::MetaData;
 
@@ -197,6 +197,15 @@ pub(crate) fn decode(bytes: &[u8], path: &Path) -> Result<(RgbImage, ImageMeta)>
 
     let mut meta_out = ImageMeta::new(FileFormat::Exr, choice.label.clone());
     meta_out.compression = Some(compression_name(header.compression).to_string());
+    let key = Text::new_or_panic(EXR_PROJECTION_ATTRIBUTE);
+    let found = std::iter::once(header)
+        .chain(meta.headers.iter())
+        .find_map(|h| h.own_attributes.other.get(&key).or_else(|| h.shared_attributes.other.get(&key)));
+    meta_out.exr_projection = match found {
+        None => None,
+        Some(AttributeValue::Text(t)) => Some(t.to_string()),
+        Some(other) => return Err(Error::format(path, format!("the '{EXR_PROJECTION_ATTRIBUTE}' attribute is not a string (found {other:?})"))),
+    };
     meta_out.exr_envmap = header
         .own_attributes
         .environment_map
@@ -300,15 +309,26 @@ fn check_dwa_chunk(header: &Header, coords: &[i32], data: &[u8]) -> std::result:
     Ok(())
 }
 
+/// The name of the OpenEXR string attribute in which envquad records a map's projection
+/// (its `--projection` name). OpenEXR's standard `envmap` attribute only knows lat-long and
+/// cube maps; this one also tells the crosses and the square angular and mirror-ball maps
+/// apart, which their shape alone cannot.
+pub const EXR_PROJECTION_ATTRIBUTE: &str = "envquadProjection";
+
 /// The bytes of a one-part OpenEXR file of `image` with `float` R, G, B channels.
 pub(crate) fn encode(image: &RgbImage, compression: Compression, blocks: Blocks) -> std::result::Result<Vec<u8>, ::exr::error::Error> {
+    encode_with(image, compression, blocks, LayerAttributes::default())
+}
+
+/// [`encode`] with the given header attributes.
+fn encode_with(image: &RgbImage, compression: Compression, blocks: Blocks, attributes: LayerAttributes) -> std::result::Result<Vec<u8>, ::exr::error::Error> {
     let w = image.width;
     let channels = SpecificChannels::rgb(|pos: ::exr::math::Vec2<usize>| {
         let p = image.data[pos.y() * w + pos.x()];
         (p[0], p[1], p[2])
     });
     let encoding = Encoding { compression, blocks, line_order: LineOrder::Increasing };
-    let layer = Layer::new((image.width, image.height), LayerAttributes::default(), encoding, channels);
+    let layer = Layer::new((image.width, image.height), attributes, encoding, channels);
     let mut out = Cursor::new(Vec::new());
     Image::from_layer(layer).write().to_buffered(&mut out)?;
     Ok(out.into_inner())
@@ -323,10 +343,30 @@ pub fn write_exr(path: &Path, image: &RgbImage) -> Result<()> {
     write_atomically(path, |w| w.write_all(&bytes))
 }
 
+/// [`write_exr`] with the map's projection in the header: OpenEXR's `envmap` attribute
+/// (`envmap`, only for lat-long and cube maps) and, when given, envquad's
+/// [`EXR_PROJECTION_ATTRIBUTE`] holding `projection` (a `--projection` name; any ASCII
+/// text is written, the loader checks it).
+pub fn write_exr_envmap(path: &Path, image: &RgbImage, envmap: Option<ExrEnvmap>, projection: Option<&str>) -> Result<()> {
+    check_writable(path, image)?;
+    let environment_map = envmap.map(|e| match e {
+        ExrEnvmap::LatLong => EnvironmentMap::LatitudeLongitude,
+        ExrEnvmap::Cube => EnvironmentMap::Cube,
+    });
+    let mut attributes = LayerAttributes { environment_map, ..LayerAttributes::default() };
+    if let Some(name) = projection {
+        let text = Text::new_or_none(name).ok_or_else(|| Error::invalid_argument(format!("projection name {name:?} is not OpenEXR text")))?;
+        attributes.other.insert(Text::new_or_panic(EXR_PROJECTION_ATTRIBUTE), AttributeValue::Text(text));
+    }
+    let bytes = encode_with(image, Compression::ZIP16, Blocks::ScanLines, attributes)
+        .map_err(|e| Error::io(path, std::io::Error::other(format!("OpenEXR encoding failed: {e:?}"))))?;
+    write_atomically(path, |w| w.write_all(&bytes))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ::exr::meta::attribute::{ChannelDescription, SampleType, Text};
+    use ::exr::meta::attribute::{ChannelDescription, SampleType};
     use ::exr::prelude::SmallVec;
 
     fn headers(parts: &[(Option<&str>, &[&str])]) -> Vec<Header> {

@@ -44,7 +44,7 @@ mod pfm;
 mod png;
 
 pub use self::atomic::{check_output_path, write_atomically, OutputBatch};
-pub use self::exr::write_exr;
+pub use self::exr::{write_exr, write_exr_envmap, EXR_PROJECTION_ATTRIBUTE};
 pub use self::hdr::{write_hdr, RgbeConvention};
 pub use self::pfm::write_pfm;
 pub use self::png::{tonemap_to_srgb8, write_png_rgb8, write_png_tonemapped};
@@ -122,6 +122,10 @@ pub struct ImageMeta {
     pub format: FileFormat,
     /// The OpenEXR `envmap` attribute, if the file is an EXR that has one.
     pub exr_envmap: Option<ExrEnvmap>,
+    /// envquad's own [`EXR_PROJECTION_ATTRIBUTE`] (`envquadProjection`), if the file is an
+    /// EXR that has one: the projection name (`latlong`, `cube`, `hcross`, `vcross`,
+    /// `angular`, `mirrorball`) envquad wrote it with, checked by `envmap::load`.
+    pub exr_projection: Option<String>,
     /// The source channels the pixels came from, e.g. `"RGB"`, `"RGBA"` (alpha ignored),
     /// `"Y"` (gray, copied to R, G and B), `"XYZ"` (Radiance XYZE, converted to RGB), or with
     /// an EXR layer prefix such as `"diffuse.RGB"`.
@@ -148,6 +152,7 @@ impl ImageMeta {
         ImageMeta {
             format,
             exr_envmap: None,
+            exr_projection: None,
             channels: channels.into(),
             rgbe_decoding: None,
             compression: None,
