@@ -4,7 +4,7 @@
 
 use crate::common::{check_outputs, load_map, MapOptions};
 use clap::Args;
-use envquad::envmap::{ConvertOptions, Projection};
+use envquad::envmap::{min_output_width, ConvertOptions, Projection};
 use envquad::io::MAX_PIXELS;
 use envquad::{Error, Result};
 use std::path::PathBuf;
@@ -56,8 +56,16 @@ pub fn run(a: ConvertArgs) -> Result<()> {
 }
 
 /// Refuses an output above [`MAX_PIXELS`] (2^28), the limit every reader applies to its
-/// inputs: a larger one would take minutes and then more memory than there is.
+/// inputs: a larger one would take minutes and then more memory than there is; and one
+/// narrower than [`min_output_width`], whose ∫ L dω would be wrong by more than ~1%.
 fn check_output_size(to: Projection, width: usize) -> Result<()> {
+    let min = min_output_width(to);
+    if width < min {
+        return Err(Error::invalid_argument(format!(
+            "--width {width}: a {} output must be at least {min} pixels wide (narrower ones change the total ∫ L dω by more than 1%)",
+            to.name()
+        )));
+    }
     if width as u64 > MAX_PIXELS {
         return Err(Error::invalid_argument(format!("--width {width}: the output would be above the limit of {MAX_PIXELS} (2^28) pixels")));
     }
@@ -82,7 +90,7 @@ fn default_width(p: Projection, pixels: usize) -> usize {
         Projection::VerticalCross => (px * 3.0 / 4.0).sqrt() / 3.0 * 3.0,
         Projection::Angular | Projection::MirrorBall => px.sqrt(),
     };
-    let w = w.round().max(4.0) as usize;
+    let w = (w.round() as usize).max(min_output_width(p));
     match p {
         Projection::LatLong => w & !1,
         Projection::HorizontalCross => (w / 4).max(1) * 4,

@@ -192,3 +192,25 @@ fn angular_and_mirror_ball_exr_read_back_without_projection() {
         }
     }
 }
+
+/// `convert` refuses outputs too narrow to keep ∫ L dω (`--to angular --width 1` lost 50% and
+/// exited 0): a one-line error naming the minimum, no file; at the minimum the change is
+/// below 1% (measured in `envmap::min_output_width`).
+#[test]
+fn convert_refuses_widths_below_the_projections_minimum() {
+    let asset = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/rooitou_park_1k.hdr");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o.pfm");
+    for (name, min, step) in [("latlong", 64, 2), ("cube", 16, 1), ("hcross", 64, 4), ("vcross", 48, 3), ("angular", 32, 1), ("mirrorball", 40, 1)] {
+        for w in [step, min - step] {
+            let o = envquad(&["convert", asset, s(&out), "--to", name, "--width", &w.to_string()]);
+            assert_one_line_error(&o, 2, &[&format!("--width {w}"), &format!("a {name} output must be at least {min} pixels wide")]);
+            assert!(!out.exists(), "{name} {w}");
+        }
+        let line = ok(&envquad(&["convert", asset, s(&out), "--to", name, "--width", &min.to_string()]));
+        for c in reported_changes(&line) {
+            assert!(c.abs() < 1.0, "{name} at {min}: {line}");
+        }
+        std::fs::remove_file(&out).unwrap();
+    }
+}

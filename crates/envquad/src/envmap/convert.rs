@@ -73,6 +73,37 @@ impl Default for ConvertOptions {
     }
 }
 
+/// The narrowest output `envquad convert` accepts for projection `to` (its `--width`).
+///
+/// Below it the sub-sample grid (at most [`ConvertOptions::max_subsamples_per_axis`] per
+/// axis of an output pixel) point-samples the input instead of averaging it, and a small
+/// bright source is caught or missed whole: `--to angular --width 1` lost 50% of ∫ L dω.
+/// Measured, largest channel change of ∫ L dω over the 13 shared 1k maps
+/// (`/work/shared/data/hdri`, 1024×512; the worst is nearly always the one-pixel light
+/// `spot1Lux.hdr`), at every width from the minimum up to 256 (128 for the cube faces):
+///
+/// | `to` | minimum | worst at or above it | below it |
+/// |---|---|---|---|
+/// | `latlong` | 64 | 0.79% (spot1Lux, 88) | 1.4% at 52, 50% at 34, 97% at 8 |
+/// | `cube` (face) | 16 | 0.43% (23) | 3.0% at 12, 25% at 8, 100% at 2 |
+/// | `hcross`, `vcross` | 64, 48 (16-pixel faces) | as `cube` | as `cube` |
+/// | `angular` | 32 | 0.50% (rooitou_park, 32) | 1.2% at 24, 3.7% at 16, 100% at 4 |
+/// | `mirrorball` | 40 | 0.42% (54) | 1.7% at 32, 13% at 24, 100% at 2 |
+///
+/// Larger inputs with a one-pixel light can lose more at these widths (an output pixel then
+/// spans more input pixels than its sub-samples). [`convert`] itself takes any width that
+/// fits the projection (the peers resample small maps with it).
+pub fn min_output_width(to: Projection) -> usize {
+    match to {
+        Projection::LatLong => 64,
+        Projection::CubeStrip => 16,
+        Projection::HorizontalCross => 64,
+        Projection::VerticalCross => 48,
+        Projection::Angular => 32,
+        Projection::MirrorBall => 40,
+    }
+}
+
 /// Resamples `map` into projection `to` with the given output width (the height follows
 /// from the projection, see [`Projection::height_for_width`]), with default
 /// [`ConvertOptions`]. Errors: [`crate::Error::InvalidArgument`] when no image of that
