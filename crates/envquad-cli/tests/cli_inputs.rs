@@ -227,6 +227,13 @@ fn convert_rotate_and_up_resample_into_the_canonical_frame() {
     assert!(y <= 1, "row {y}");
     // Without either, the output is the input.
     let same = dir.path().join("same.pfm");
-    ok(&envquad(&["convert", s(&map), s(&same), "--width", "64"]));
+    let line = ok(&envquad(&["convert", s(&map), s(&same), "--width", "64"]));
     assert_eq!(brightest(&same), (16, 16));
+    // ... bit for bit: the same projection and size copy the pixels, not resample them.
+    let read = |p: &Path| envquad::io::read_image(p, &Default::default()).unwrap().image;
+    assert!(read(&same) == read(&map), "same projection and size: pixels changed");
+    assert!(line.contains("changed by +0.000% / +0.000% / +0.000%"), "{line}");
+    // Also with the default width (the input's) and with --rotate 0.
+    ok(&envquad(&["convert", s(&map), s(&same), "--rotate", "0"]));
+    assert!(read(&same) == read(&map), "--rotate 0: pixels changed");
 }

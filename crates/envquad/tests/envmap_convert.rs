@@ -170,3 +170,32 @@ fn print_timings() {
         rayon::current_num_threads()
     );
 }
+
+/// Same projection, same size, no change of frame: the pixels are copied bit for bit (the
+/// B-spline resampling changed rooitou_park's ∫ L dω by −0.12%); a frame change still
+/// resamples.
+#[test]
+fn same_projection_and_size_is_the_identity() {
+    let mut maps = vec![("gradient".to_string(), EnvMap::new(RgbImage::from_data(64, 32, (0..64 * 32).map(|i| [(i % 7) as f32, (i % 13) as f32 * 0.5, 100.0 * (i % 64 == 5) as u8 as f32]).collect()), Projection::LatLong))];
+    if let Some(f) = hdris().into_iter().find(|f| f.ends_with("rooitou_park_1k.hdr")) {
+        maps.push(("rooitou_park".into(), load(&f, &LoadOptions::default()).unwrap()));
+    }
+    let disc = EnvMap::new(RgbImage::from_data(40, 40, (0..1600).map(|i| [(i % 11) as f32; 3]).collect()), Projection::Angular);
+    maps.push(("angular".into(), disc));
+    for (name, map) in &maps {
+        for to_world in [false, true] {
+            let out = convert_with(map, map.projection, map.width(), &ConvertOptions { to_world, ..Default::default() }).unwrap();
+            assert!(out.image == map.image, "{name} (to_world {to_world}): pixels changed");
+            assert_eq!(out.total_rgb(), map.total_rgb(), "{name}");
+            assert_eq!((out.projection, out.world_from_env), (map.projection, map.world_from_env));
+        }
+        // Rotated and asked for the canonical frame: resampled, not copied.
+        let mut rot = map.clone();
+        rot.world_from_env = WorldFromEnv::new(UpAxis::Y, 90.0);
+        let out = convert_with(&rot, map.projection, map.width(), &ConvertOptions { to_world: true, ..Default::default() }).unwrap();
+        assert!(out.image != map.image, "{name}: a rotation must resample");
+        assert!(out.world_from_env.is_identity());
+        // Without to_world the frame is kept and the pixels copied.
+        assert!(convert(&rot, map.projection, map.width()).unwrap().image == map.image);
+    }
+}

@@ -113,8 +113,16 @@ pub fn convert(map: &EnvMap, to: Projection, width: usize) -> Result<EnvMap> {
 }
 
 /// [`convert`] with explicit options.
+///
+/// When nothing would change — the same projection and width as the input, and no change
+/// of frame (`to_world` off, or an identity `world_from_env`) — the pixels are copied
+/// exactly instead of resampled (the B-spline's blur changed a lat-long map's ∫ L dω by
+/// −0.12% at its own size).
 pub fn convert_with(map: &EnvMap, to: Projection, width: usize, opts: &ConvertOptions) -> Result<EnvMap> {
     let height = to.height_for_width(width)?;
+    if to == map.projection && (width, height) == (map.width(), map.height()) && (!opts.to_world || map.world_from_env.is_identity()) {
+        return Ok(map.clone());
+    }
     let sampler = Sampler { frame: opts.to_world.then_some(map.world_from_env), ..Sampler::new(map, opts.filter) };
     let supersampling = opts.supersampling.max(1.0);
     let nmax = opts.max_subsamples_per_axis.max(1);
