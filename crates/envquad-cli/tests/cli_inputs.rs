@@ -237,3 +237,54 @@ fn convert_rotate_and_up_resample_into_the_canonical_frame() {
     ok(&envquad(&["convert", s(&map), s(&same), "--rotate", "0"]));
     assert!(read(&same) == read(&map), "--rotate 0: pixels changed");
 }
+
+/// A W×H PFM written by hand ("PF", size, -1.0 = little-endian, float32 RGB, rows bottom to
+/// top): dim grey, one bright pixel, and `bad` pixels (NaN, +Inf, −Inf, ...) in the top row.
+fn write_pfm_with(dir: &Path, name: &str, w: usize, h: usize, bad: &[[f32; 3]]) -> PathBuf {
+    let mut bytes = format!("PF\n{w} {h}\n-1.0\n").into_bytes();
+    for row in (0..h).rev() {
+        for x in 0..w {
+            let px = if row == 0 && x < bad.len() {
+                bad[x]
+            } else if (x, row) == (20, 10) {
+                [50.0, 40.0, 30.0]
+            } else {
+                [0.1, 0.2, 0.3]
+            };
+            for v in px {
+                bytes.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+    }
+    let p = dir.join(name);
+    std::fs::write(&p, bytes).unwrap();
+    p
+}
+
+/// A rule built with `--zero-nonfinite` records how many pixels were zeroed in its `source`
+/// (as `clamped_negative_pixels`); a clean map's rule records 0; a rule file without the
+/// field (older files) still reads, as 0.
+#[test]
+fn zeroed_nonfinite_pixels_are_recorded_in_the_rule_source() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let clean = write_pfm_with(d, "clean.pfm", 64, 32, &[]);
+    let bad = write_pfm_with(d, "bad.pfm", 64, 32, &[[f32::NAN, 0.0, 0.0], [0.0, f32::INFINITY, 0.0], [1.0, 1.0, f32::NEG_INFINITY], [-1.0, 0.5, 0.5]]);
+    let source = |rule: &Path| -> serde_json::Value { serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(rule).unwrap()).unwrap()["source"].clone() };
+    let r_clean = build(d, &clean, "clean.json", &["-n", "4"]);
+    assert_eq!(source(&r_clean)["zeroed_nonfinite_pixels"], 0);
+    assert_one_line_error(&envquad(&["build", s(&bad), "-q", "-n", "4", "-o", s(&d.join("x.json"))]), 4, &["bad.pfm", "3 pixels are NaN or infinite", "--zero-nonfinite"]);
+    let r_bad = build(d, &bad, "bad.json", &["-n", "4", "--zero-nonfinite"]);
+    let src = source(&r_bad);
+    assert_eq!(src["zeroed_nonfinite_pixels"], 3, "{src}");
+    assert_eq!(src["clamped_negative_pixels"], 1, "{src}");
+    let set = envquad::rule::read_rule_file(&r_bad).unwrap();
+    assert_eq!((set.source.zeroed_nonfinite_pixels, set.source.clamped_negative_pixels), (3, 1));
+    // An older file, without the field.
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&r_clean).unwrap()).unwrap();
+    v["source"].as_object_mut().unwrap().remove("zeroed_nonfinite_pixels");
+    let old = d.join("old.json");
+    std::fs::write(&old, serde_json::to_string(&v).unwrap()).unwrap();
+    assert_eq!(envquad::rule::read_rule_file(&old).unwrap().source.zeroed_nonfinite_pixels, 0);
+    ok(&envquad(&["eval", s(&clean), s(&old)]));
+}

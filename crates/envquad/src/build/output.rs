@@ -58,6 +58,7 @@ pub(crate) fn source_of(map: &EnvMap) -> RuleSource {
         up: map.world_from_env.up.name().into(),
         rgbe_decoding: map.source.rgbe_decoding.clone(),
         clamped_negative_pixels: map.source.clamped_negative_pixels,
+        zeroed_nonfinite_pixels: map.source.zeroed_nonfinite_pixels,
     }
 }
 

@@ -66,6 +66,10 @@ pub struct RuleSource {
     /// Pixels whose negative channels were clamped to zero on load.
     #[serde(default)]
     pub clamped_negative_pixels: u64,
+    /// Pixels with a NaN or infinite channel that were set to zero on load
+    /// (`--zero-nonfinite`); older files lack it, which reads as 0.
+    #[serde(default)]
+    pub zeroed_nonfinite_pixels: u64,
 }
 
 impl RuleSource {
