@@ -218,3 +218,24 @@ fn other_projections_are_resampled_to_latlong() {
         assert!((sum[c] / total[c] - 1.0).abs() < 2e-3, "{sum:?} vs {total:?}");
     }
 }
+
+/// A peer's `method` carries only what applies to it (docs/FORMAT.md): no θ_T, seed,
+/// iterations, steering or schedule (`"schedule": "fixed"` was written for every peer);
+/// the incremental scheme keeps its steering and schedule, Lloyd has neither.
+#[test]
+fn method_records_only_the_parameters_that_apply() {
+    let map = common::synthetic(64, |d| if d.y > 0.9 { [20.0, 18.0, 15.0] } else { [0.2, 0.3, 0.5] });
+    for method in [Method::MedianCut, Method::VarianceMin] {
+        let set = build(&map, &params(method, 8), None).unwrap().rules;
+        let keys: Vec<&str> = set.method.keys().map(String::as_str).collect();
+        for absent in ["threshold_deg", "seed", "max_iterations", "steering", "schedule"] {
+            assert!(!keys.contains(&absent), "{method:?}: method has {absent}: {keys:?}");
+        }
+        assert_eq!(set.method["n"], 8);
+        assert!(keys.contains(&"regions_px") && keys.contains(&"norm"), "{keys:?}");
+    }
+    let inc = build(&map, &params(Method::Incremental, 8), None).unwrap().rules;
+    assert_eq!((inc.method["steering"].as_str(), inc.method["schedule"].as_str()), (Some("auto"), Some("fixed")));
+    let lloyd = build(&map, &params(Method::Lloyd, 8), None).unwrap().rules;
+    assert!(!lloyd.method.contains_key("steering") && !lloyd.method.contains_key("schedule"), "{:?}", lloyd.method);
+}

@@ -71,7 +71,9 @@ pub(crate) fn method_of(p: &BuildParams) -> Map<String, Value> {
     m.insert("seed".into(), json!(p.seed));
     m.insert("max_iterations".into(), json!(p.max_iterations));
     m.insert("norm".into(), json!(p.norm.name()));
-    if p.method != super::Method::Lloyd {
+    // Steering and schedule shape the Lloyd steps between insertions: only the incremental
+    // and interleaved schemes have them (docs/FORMAT.md).
+    if matches!(p.method, super::Method::Incremental | super::Method::Interleaved) {
         m.insert("steering".into(), json!(p.steering.name()));
         m.insert("schedule".into(), json!(p.schedule.name()));
     }

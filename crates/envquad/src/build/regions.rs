@@ -258,7 +258,6 @@ pub(crate) fn build_by_regions(map: &EnvMap, p: &BuildParams) -> Result<BuildOut
     method.remove("threshold_deg");
     method.remove("max_iterations");
     method.remove("seed");
-    method.remove("steering");
     let rects: Vec<[usize; 4]> = regions.iter().map(|r| [r.x0, r.y0, r.x1, r.y1]).collect();
     method.insert("regions_px".into(), json!({ "width": w, "height": h, "rects": rects }));
     let rules = RuleSet { source: source_of(map), method, total_rgb: total.energy_rgb, rules: vec![Rule { lights }], composite: None, stats };
