@@ -4,7 +4,7 @@
 
 use crate::common::{check_outputs, load_map, MapOptions};
 use clap::Args;
-use envquad::envmap::{ConvertOptions, Projection};
+use envquad::envmap::{min_output_width, ConvertOptions, Projection};
 use envquad::io::MAX_PIXELS;
 use envquad::{Error, Result};
 use std::path::PathBuf;
@@ -43,7 +43,9 @@ fn run_in_pool(a: ConvertArgs) -> Result<()> {
     // --up/--rotate: the output is the input seen in the canonical frame (README "Conventions").
     let to_world = !map.world_from_env.is_identity();
     let out = envquad::envmap::convert_with(&map, a.to, width, &ConvertOptions { to_world, ..Default::default() })?;
-    envquad::io::write_image(&a.output, &out.image)?;
+    // An .exr output records its projection (envquadProjection), so that angular and
+    // mirror-ball maps read back without --projection.
+    envquad::envmap::write_map(&a.output, &out)?;
     let (t0, t1) = (map.total_rgb(), out.total_rgb());
     let rel = |c: usize| if t0[c] > 0.0 { (t1[c] - t0[c]) / t0[c] * 100.0 } else { 0.0 };
     let frame = if to_world { format!(", in the canonical frame: up {} read as +Y, rotated {}° about +Y", map.world_from_env.up.name(), map.world_from_env.rotate_deg) } else { String::new() };
@@ -61,8 +63,16 @@ fn run_in_pool(a: ConvertArgs) -> Result<()> {
 }
 
 /// Refuses an output above [`MAX_PIXELS`] (2^28), the limit every reader applies to its
-/// inputs: a larger one would take minutes and then more memory than there is.
+/// inputs: a larger one would take minutes and then more memory than there is; and one
+/// narrower than [`min_output_width`], whose ∫ L dω would be wrong by more than ~1%.
 fn check_output_size(to: Projection, width: usize) -> Result<()> {
+    let min = min_output_width(to);
+    if width < min {
+        return Err(Error::invalid_argument(format!(
+            "--width {width}: a {} output must be at least {min} pixels wide (narrower ones change the total ∫ L dω by more than 1%)",
+            to.name()
+        )));
+    }
     if width as u64 > MAX_PIXELS {
         return Err(Error::invalid_argument(format!("--width {width}: the output would be above the limit of {MAX_PIXELS} (2^28) pixels")));
     }
@@ -87,7 +97,7 @@ fn default_width(p: Projection, pixels: usize) -> usize {
         Projection::VerticalCross => (px * 3.0 / 4.0).sqrt() / 3.0 * 3.0,
         Projection::Angular | Projection::MirrorBall => px.sqrt(),
     };
-    let w = w.round().max(4.0) as usize;
+    let w = (w.round() as usize).max(min_output_width(p));
     match p {
         Projection::LatLong => w & !1,
         Projection::HorizontalCross => (w / 4).max(1) * 4,

@@ -24,11 +24,28 @@ fn info_on_the_embedded_map() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["width"], 1024);
     assert_eq!(v["height"], 512);
-    assert_eq!(v["projection"], "lat-long");
+    assert_eq!(v["projection"], "latlong");
     let total = v["total_rgb"][1].as_f64().unwrap();
     assert!(total > 9.0 && total < 10.5, "total green {total}");
     let o = envquad(&["info"]);
     assert!(String::from_utf8_lossy(&o.stdout).contains("brightest direction"));
+}
+
+/// `info --json` names the projection as the table, the rule file and `--projection` do,
+/// for every projection (a constant map written in each shape, read with `--projection`).
+#[test]
+fn info_json_names_projections_as_the_table_and_projection_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, w, h) in [("latlong", 16, 8), ("cube", 4, 24), ("hcross", 16, 12), ("vcross", 12, 16), ("angular", 8, 8), ("mirrorball", 8, 8)] {
+        let p = dir.path().join(format!("{name}.pfm"));
+        envquad::io::write_image(&p, &envquad::image::RgbImage::from_data(w, h, vec![[1.0; 3]; w * h])).unwrap();
+        let o = envquad(&["info", s(&p), "--json", "--projection", name]);
+        let v: serde_json::Value = serde_json::from_str(&ok(&o)).unwrap();
+        assert_eq!(v["projection"], name, "{name}");
+        let table = ok(&envquad(&["info", s(&p), "--projection", name]));
+        let line = table.lines().find(|l| l.starts_with("projection")).unwrap();
+        assert_eq!(line.split_whitespace().nth(1), Some(name), "{line}");
+    }
 }
 
 #[test]
@@ -172,4 +189,60 @@ fn all_black_map_is_refused() {
     envquad::io::write_pfm(&black, &envquad::image::RgbImage::new(64, 32)).unwrap();
     let o = envquad(&["build", black.to_str().unwrap(), "-o", dir.path().join("r.json").to_str().unwrap()]);
     assert_one_line_error(&o, 4, &["the map is black"]);
+}
+
+/// The three per-channel changes of ∫ L dω, in %, that `convert` prints.
+fn reported_changes(line: &str) -> [f64; 3] {
+    let rest = line.split("changed by ").nth(1).unwrap_or_else(|| panic!("no change in {line:?}"));
+    let v: Vec<f64> = rest.split(" / ").take(3).map(|t| t.trim().trim_end_matches(" (R/G/B)").trim_end_matches('%').parse().unwrap()).collect();
+    [v[0], v[1], v[2]]
+}
+
+/// `convert` to an angular or mirror-ball .exr records the projection (envquadProjection):
+/// the output reads back without `--projection`, and its ∫ L dω is the one convert reported.
+#[test]
+fn angular_and_mirror_ball_exr_read_back_without_projection() {
+    let Some(src) = shared("hdri/rooitou_park_1k.hdr") else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let total = |p: &std::path::Path| -> (String, [f64; 3]) {
+        let v: serde_json::Value = serde_json::from_str(&ok(&envquad(&["info", s(p), "--json"]))).unwrap();
+        let t = &v["total_rgb"];
+        (v["projection"].as_str().unwrap().to_string(), [0, 1, 2].map(|c| t[c].as_f64().unwrap()))
+    };
+    let (_, t0) = total(&src);
+    for name in ["angular", "mirrorball"] {
+        let out = dir.path().join(format!("{name}.exr"));
+        let line = ok(&envquad(&["convert", s(&src), s(&out), "--to", name, "--width", "512"]));
+        let reported = reported_changes(&line);
+        let (projection, t1) = total(&out);
+        assert_eq!(projection, name);
+        for c in 0..3 {
+            let change = (t1[c] - t0[c]) / t0[c] * 100.0;
+            // The same total convert measured (printed to 0.001%), and a small one.
+            assert!((change - reported[c]).abs() <= 0.0006, "{name} channel {c}: read back {change:+.5}%, convert said {:+.3}%", reported[c]);
+            assert!(change.abs() < 0.5, "{name} channel {c}: {change:+.4}%");
+        }
+    }
+}
+
+/// `convert` refuses outputs too narrow to keep ∫ L dω (`--to angular --width 1` lost 50% and
+/// exited 0): a one-line error naming the minimum, no file; at the minimum the change is
+/// below 1% (measured in `envmap::min_output_width`).
+#[test]
+fn convert_refuses_widths_below_the_projections_minimum() {
+    let asset = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/rooitou_park_1k.hdr");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o.pfm");
+    for (name, min, step) in [("latlong", 64, 2), ("cube", 16, 1), ("hcross", 64, 4), ("vcross", 48, 3), ("angular", 32, 1), ("mirrorball", 40, 1)] {
+        for w in [step, min - step] {
+            let o = envquad(&["convert", asset, s(&out), "--to", name, "--width", &w.to_string()]);
+            assert_one_line_error(&o, 2, &[&format!("--width {w}"), &format!("a {name} output must be at least {min} pixels wide")]);
+            assert!(!out.exists(), "{name} {w}");
+        }
+        let line = ok(&envquad(&["convert", asset, s(&out), "--to", name, "--width", &min.to_string()]));
+        for c in reported_changes(&line) {
+            assert!(c.abs() < 1.0, "{name} at {min}: {line}");
+        }
+        std::fs::remove_file(&out).unwrap();
+    }
 }
