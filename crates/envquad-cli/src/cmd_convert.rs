@@ -69,7 +69,7 @@ fn check_output_size(to: Projection, width: usize) -> Result<()> {
     let min = min_output_width(to);
     if width < min {
         return Err(Error::invalid_argument(format!(
-            "--width {width}: a {} output must be at least {min} pixels wide (narrower ones change the total ∫ L dω by more than 1%)",
+            "--width {width}: the {} output must be at least {min} pixels wide (narrower ones change the total ∫ L dω by more than 1%)",
             to.name()
         )));
     }

@@ -236,7 +236,7 @@ fn convert_refuses_widths_below_the_projections_minimum() {
     for (name, min, step) in [("latlong", 64, 2), ("cube", 16, 1), ("hcross", 64, 4), ("vcross", 48, 3), ("angular", 32, 1), ("mirrorball", 40, 1)] {
         for w in [step, min - step] {
             let o = envquad(&["convert", asset, s(&out), "--to", name, "--width", &w.to_string()]);
-            assert_one_line_error(&o, 2, &[&format!("--width {w}"), &format!("a {name} output must be at least {min} pixels wide")]);
+            assert_one_line_error(&o, 2, &[&format!("--width {w}"), &format!("the {name} output must be at least {min} pixels wide")]);
             assert!(!out.exists(), "{name} {w}");
         }
         let line = ok(&envquad(&["convert", asset, s(&out), "--to", name, "--width", &min.to_string()]));
