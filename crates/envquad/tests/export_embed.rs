@@ -108,3 +108,17 @@ fn rule_size_check() {
     let e = check_rule_fits_map(&rule(16, 8), 32, 16, "m.exr").unwrap_err();
     assert!(e.to_string().contains("the map is 32x16 but the rule was built for a 16x8 map"), "{e}");
 }
+
+#[test]
+fn the_same_map_and_rule_give_the_same_bytes() {
+    // Two extra attributes (the rule, the projection) in one attribute map were written in the
+    // map's iteration order, which differs between maps: 2 orders, so 12 tries all agreeing by
+    // chance has odds of 1 in 2 048.
+    let (img, set) = (image(8, 8), rule(8, 8));
+    let first = embedded_rule_exr_bytes(&img, Projection::Angular, &set).unwrap();
+    for _ in 0..11 {
+        assert!(embedded_rule_exr_bytes(&img, Projection::Angular, &set).unwrap() == first, "the bytes changed");
+    }
+    let meta = envquad::io::read_image_bytes(&first, Path::new("a.exr"), &ReadOptions::default()).unwrap().meta;
+    assert_eq!(meta.exr_projection.as_deref(), Some("angular"), "the projection attribute is still read");
+}

@@ -72,7 +72,6 @@ pub fn embedded_rule_exr_bytes(image: &RgbImage, projection: Projection, set: &R
     };
     let mut attributes = LayerAttributes { environment_map, ..LayerAttributes::default() };
     attributes.other.insert(Text::new_or_panic(EMBED_ATTRIBUTE), AttributeValue::Text(text));
-    attributes.other.insert(Text::new_or_panic(crate::io::EXR_PROJECTION_ATTRIBUTE), AttributeValue::Text(Text::new_or_panic(projection.name())));
     let w = image.width;
     let channels = SpecificChannels::rgb(|pos: ::exr::math::Vec2<usize>| {
         let p = image.data[pos.y() * w + pos.x()];
@@ -81,7 +80,12 @@ pub fn embedded_rule_exr_bytes(image: &RgbImage, projection: Projection, set: &R
     let encoding = Encoding { compression: Compression::ZIP16, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing };
     let layer = Layer::new((image.width, image.height), attributes, encoding, channels);
     let mut out = Cursor::new(Vec::new());
-    Image::from_layer(layer)
+    let mut image = Image::from_layer(layer);
+    // The projection goes to the image's attributes, the rule to the layer's (the loader reads
+    // both): each set of extra attributes is a HashMap, written in its iteration order, which
+    // changes from one map to the next — two in one set made the file's bytes vary.
+    image.attributes.other.insert(Text::new_or_panic(crate::io::EXR_PROJECTION_ATTRIBUTE), AttributeValue::Text(Text::new_or_panic(projection.name())));
+    image
         .write()
         .to_buffered(&mut out)
         .map_err(|e| Error::invalid_argument(format!("OpenEXR encoding failed: {e:?}")))?;
