@@ -58,25 +58,63 @@ pub fn draw_text(pixels: &mut [[u8; 3]], width: usize, height: usize, x0: usize,
     }
 }
 
-/// The height of a caption strip of `lines` lines.
-fn label_height(lines: usize) -> usize {
-    lines.max(1) * 10 * LABEL_SCALE + PAD
+/// The height of a caption strip of `lines` lines at `scale`.
+fn label_height(lines: usize, scale: usize) -> usize {
+    lines.max(1) * 10 * scale + PAD
+}
+
+/// `label`'s lines broken at spaces into lines of at most `max_chars` characters (a longer
+/// word is cut), so that a caption never runs into the next cell.
+fn wrap(label: &str, max_chars: usize) -> String {
+    let max_chars = max_chars.max(1);
+    let mut out: Vec<String> = Vec::new();
+    for line in label.split('\n') {
+        let mut current = String::new();
+        for word in line.split(' ') {
+            let needed = if current.is_empty() { word.chars().count() } else { current.chars().count() + 1 + word.chars().count() };
+            if needed <= max_chars {
+                if !current.is_empty() {
+                    current.push(' ');
+                }
+                current.push_str(word);
+                continue;
+            }
+            if !current.is_empty() {
+                out.push(std::mem::take(&mut current));
+            }
+            let chars: Vec<char> = word.chars().collect();
+            for (k, piece) in chars.chunks(max_chars).enumerate() {
+                if k > 0 {
+                    out.push(std::mem::take(&mut current));
+                }
+                current = piece.iter().collect();
+            }
+        }
+        out.push(current);
+    }
+    out.join("\n")
 }
 
 /// Lays `panels` out left to right, `columns` per row, each cell as large as the largest
-/// panel with the caption above it, white text on a dark grey background.
+/// panel with the caption above it, white text on a dark grey background. Captions are drawn
+/// at [`LABEL_SCALE`] when every line fits the panel width, else at half that, wrapped at
+/// spaces to the panel width (`envquad demo --quick`'s panels are 160 pixels wide).
 pub fn compose(panels: &[Panel], columns: usize) -> Figure {
     let columns = columns.clamp(1, panels.len().max(1));
-    let cell_w = panels.iter().map(|p| p.width).max().unwrap_or(1) + PAD;
-    let lines = panels.iter().map(|p| p.label.split('\n').count()).max().unwrap_or(1);
-    let lh = label_height(lines);
+    let text_w = panels.iter().map(|p| p.width).max().unwrap_or(1);
+    let cell_w = text_w + PAD;
+    let fits = |scale: usize| panels.iter().flat_map(|p| p.label.split('\n')).all(|l| l.chars().count() * 8 * scale <= text_w);
+    let scale = if fits(LABEL_SCALE) { LABEL_SCALE } else { 1 };
+    let labels: Vec<String> = panels.iter().map(|p| wrap(&p.label, text_w / (8 * scale))).collect();
+    let lines = labels.iter().map(|l| l.split('\n').count()).max().unwrap_or(1);
+    let lh = label_height(lines, scale);
     let cell_h = panels.iter().map(|p| p.height).max().unwrap_or(1) + lh + PAD;
     let rows = panels.len().div_ceil(columns).max(1);
     let (width, height) = (columns * cell_w + PAD, rows * cell_h + PAD);
     let mut pixels = vec![[40u8, 40, 40]; width * height];
     for (k, p) in panels.iter().enumerate() {
         let (cx, cy) = (PAD + (k % columns) * cell_w, PAD + (k / columns) * cell_h);
-        draw_text(&mut pixels, width, height, cx, cy, &p.label, LABEL_SCALE, [255, 255, 255]);
+        draw_text(&mut pixels, width, height, cx, cy, &labels[k], scale, [255, 255, 255]);
         for y in 0..p.height {
             let dst = (cy + lh + y) * width + cx;
             pixels[dst..dst + p.width].copy_from_slice(&p.pixels[y * p.width..(y + 1) * p.width]);
@@ -123,5 +161,28 @@ mod tests {
         assert_eq!(f.pixels.iter().filter(|q| **q == [9, 9, 9]).count(), 36);
         let r = resize(&[[0, 0, 0], [200, 200, 200]], 2, 1, 1, 1);
         assert_eq!(r, vec![[100, 100, 100]]);
+    }
+
+    #[test]
+    fn captions_wrap_to_their_cell_and_never_reach_the_next() {
+        assert_eq!(wrap("0.6 s, 113 rays/px, RMSE 7.552e-3", 20), "0.6 s, 113 rays/px,\nRMSE 7.552e-3");
+        assert_eq!(wrap("randomized QMC (rqmc)\nab", 10), "randomized\nQMC (rqmc)\nab");
+        assert_eq!(wrap("abcdefghijkl x", 5), "abcde\nfghij\nkl x");
+        // Two 40-pixel panels with long captions: scale 1, wrapped, and no caption pixel in the
+        // other cell's columns.
+        let p = |label: &str| Panel { width: 40, height: 2, pixels: vec![[9, 9, 9]; 80], label: label.into() };
+        let f = compose(&[p("aaaaaaaaaaaa bbbb"), p("cccccccccccc")], 2);
+        let cell_w = 40 + PAD;
+        for y in 0..f.height {
+            for x in 0..f.width {
+                if f.pixels[y * f.width + x] == [255, 255, 255] {
+                    let col = (x.saturating_sub(PAD)) / cell_w;
+                    assert!(x >= PAD + col * cell_w && x < PAD + col * cell_w + 40, "caption pixel at x = {x} outside its cell's text width");
+                }
+            }
+        }
+        // A caption that fits keeps the large scale: a wide panel's figure is as before.
+        let wide = compose(&[Panel { width: 200, height: 2, pixels: vec![[9, 9, 9]; 400], label: "short".into() }], 1);
+        assert_eq!(wide.height, 2 + label_height(1, LABEL_SCALE) + 2 * PAD);
     }
 }
