@@ -74,9 +74,18 @@ fn main() {
         Command::Embed(a) => cmd_embed::run(a),
     };
     if let Err(e) = result {
-        eprintln!("envquad: {e}");
+        eprintln!("envquad: {}", one_line(&e.to_string()));
         std::process::exit(e.exit_code());
     }
+}
+
+/// `message` with its control characters escaped (`\n` for a newline in a file name, say),
+/// so that an error stays one line whatever the paths and messages it quotes hold.
+fn one_line(message: &str) -> String {
+    if !message.chars().any(char::is_control) {
+        return message.to_string();
+    }
+    message.chars().flat_map(|c| if c.is_control() { c.escape_default().collect::<Vec<_>>() } else { vec![c] }).collect()
 }
 
 /// The command line: [`Cli`], with every option's value allowed to look like a negative

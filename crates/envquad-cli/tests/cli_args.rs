@@ -163,3 +163,13 @@ fn eval_caps_the_number_of_normals() {
     let v: serde_json::Value = serde_json::from_str(&ok(&envquad(&["eval", ASSET, s(&rule), "--normals", "64", "--json"]))).unwrap();
     assert_eq!(v["normals"], 64);
 }
+
+/// A file name with a newline (or another control character) is quoted escaped, so the
+/// error stays one line.
+#[test]
+fn control_characters_in_file_names_are_escaped() {
+    let o = envquad(&["info", "no\nsuch\tmap.hdr"]);
+    assert_one_line_error(&o, 5, &["no\\nsuch\\tmap.hdr"]);
+    // Ordinary names are printed as they are.
+    assert_one_line_error(&envquad(&["info", "no such map.hdr"]), 5, &["no such map.hdr: "]);
+}

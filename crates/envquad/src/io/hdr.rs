@@ -165,6 +165,17 @@ pub(crate) fn decode(bytes: &[u8], path: &Path, convention: RgbeConvention) -> R
             *image.get_mut(x, y) = [(c[0] / exposure) as f32, (c[1] / exposure) as f32, (c[2] / exposure) as f32];
         }
     }
+    // A finite RGBE value divided by the header's EXPOSURE can leave the f32 range; the
+    // header is then the problem, not the pixels (which `--zero-nonfinite` would zero).
+    if exposure != 1.0 {
+        let overflowing = image.data.iter().filter(|p| p.iter().any(|v| !v.is_finite())).count();
+        if overflowing > 0 {
+            return Err(Error::format(
+                path,
+                format!("EXPOSURE={exposure:e} in the header scales {overflowing} pixel(s) beyond the float range (pixel values are divided by it); the header's EXPOSURE is wrong"),
+            ));
+        }
+    }
 
     let mut meta = ImageMeta::new(
         FileFormat::Hdr,
@@ -570,6 +581,11 @@ mod tests {
         assert!(matches!(e, Error::Unsupported { .. }), "{e:?}");
         let e = decode(b"#?RADIANCE\nEXPOSURE=-1\n\n-Y 1 +X 1\n\0\0\0\0", p(), RgbeConvention::Radiance).unwrap_err();
         assert!(e.to_string().contains("EXPOSURE"), "{e}");
+        // A tiny EXPOSURE overflows finite pixels: the header is named, not NaN pixels.
+        let e = decode(b"#?RADIANCE\nEXPOSURE=1e-300\n\n-Y 1 +X 2\n\x80\x80\x80\x81\0\0\0\0", p(), RgbeConvention::Radiance).unwrap_err();
+        assert!(e.to_string().contains("EXPOSURE=1e-300 in the header scales 1 pixel(s) beyond the float range"), "{e}");
+        let (img, _) = decode(b"#?RADIANCE\nEXPOSURE=0.5\n\n-Y 1 +X 1\n\x80\x80\x80\x81", p(), RgbeConvention::Radiance).unwrap();
+        assert!(img.data[0][0] > 1.9 && img.data[0][0] < 2.1, "{:?}", img.data[0]);
         let e = decode(b"#?RADIANCE\n\n-Y 0 +X 1\n", p(), RgbeConvention::Radiance).unwrap_err();
         assert!(e.to_string().contains("zero-sized image"), "{e}");
         let e = decode(b"#?RADIANCE\n\n-Y 3 +X 2\n\0\0\0\0", p(), RgbeConvention::Radiance).unwrap_err();
