@@ -338,19 +338,20 @@ pub fn run(a: RenderArgs) -> Result<()> {
             b.set_position(rows as u64);
         }
     };
+    // The image to compare with is read before the render, so that a bad one fails at once.
+    let reference = a.compare.as_deref().map(read_reference).transpose()?;
     let out = render(&scene, &accel, lighting.as_ref(), &map, &settings, Some(&cb))?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
 
-    let comparison: Option<ImageError> = match &a.compare {
-        Some(p) => {
-            let other = envquad::io::read_image(p, &Default::default())?;
-            let c = compare(&out.image, &other.image)
+    let comparison: Option<ImageError> = match (&a.compare, &reference) {
+        (Some(p), Some(other)) => {
+            let c = compare(&out.image, other)
                 .map_err(|e| Error::invalid_input(p.display().to_string(), e.to_string().trim_start_matches("invalid argument: ").to_string()))?;
             Some(c)
         }
-        None => None,
+        _ => None,
     };
     let exposure = a.exposure.unwrap_or_else(|| auto_exposure_stops(&out.image));
     let mut sidecar = serde_json::json!({
@@ -393,4 +394,16 @@ pub fn run(a: RenderArgs) -> Result<()> {
         say(&format!("wrote {}, {}, {}", a.output.display(), png.display(), json.display()));
     }
     Ok(())
+}
+
+/// The image `--compare` names. NaN or infinite pixels are an error of their own: a reference
+/// must be finite, and the map's `--zero-nonfinite` does not apply to it.
+fn read_reference(path: &Path) -> Result<RgbImage> {
+    let opts = envquad::io::ReadOptions { nonfinite: envquad::io::NonFinitePolicy::Zero, ..Default::default() };
+    let loaded = envquad::io::read_image(path, &opts)?;
+    let bad = loaded.meta.zeroed_nonfinite_pixels;
+    if bad > 0 {
+        return Err(Error::invalid_input(path.display().to_string(), format!("{bad} pixel{} of the image to compare with {} NaN or infinite; a reference must be finite", if bad == 1 { "" } else { "s" }, if bad == 1 { "is" } else { "are" })));
+    }
+    Ok(loaded.image)
 }

@@ -80,6 +80,19 @@ fn every_method_renders_and_compare_reports_errors() {
     let small = dir.path().join("small.exr");
     let args = vec!["render", "--mesh", s(&mesh), "--method", "quad", "--resolution", "20x10", "--spp", "1", "-o", s(&small), "--compare", s(&reference), "-q"];
     assert_one_line_error(&envquad(&args), 4, &["ref.exr", "20x10"]);
+    // A reference with a NaN pixel, or none at all, is refused before the render: no output.
+    let nan = dir.path().join("nan.pfm");
+    let mut px = vec![[0.5f32; 3]; 40 * 30];
+    px[7] = [f32::NAN, 0.0, 0.0];
+    envquad::io::write_pfm(&nan, &envquad::image::RgbImage::from_data(40, 30, px)).unwrap();
+    let out = dir.path().join("never.exr");
+    for (reference, what) in [(nan.clone(), "1 pixel of the image to compare with is NaN or infinite"), (dir.path().join("missing.exr"), "missing.exr")] {
+        let args = vec!["render", "--mesh", s(&mesh), "--method", "quad", "--resolution", "40x30", "--spp", "1", "-o", s(&out), "--compare", s(&reference), "-q"];
+        let o = envquad(&args);
+        assert!(stderr(&o).contains(what), "{}", stderr(&o));
+        assert_eq!(stderr(&o).trim_end().lines().count(), 1);
+        assert!(!out.exists() && !out.with_extension("png").exists(), "an output was written");
+    }
 }
 
 #[test]
