@@ -339,7 +339,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
         }
     };
     // The image to compare with is read before the render, so that a bad one fails at once.
-    let reference = a.compare.as_deref().map(read_reference).transpose()?;
+    let reference = a.compare.as_deref().map(|p| read_reference(p, width, height)).transpose()?;
     let out = render(&scene, &accel, lighting.as_ref(), &map, &settings, Some(&cb))?;
     if let Some(b) = &bar {
         b.finish_and_clear();
@@ -396,14 +396,19 @@ pub fn run(a: RenderArgs) -> Result<()> {
     Ok(())
 }
 
-/// The image `--compare` names. NaN or infinite pixels are an error of their own: a reference
-/// must be finite, and the map's `--zero-nonfinite` does not apply to it.
-fn read_reference(path: &Path) -> Result<RgbImage> {
+/// The image `--compare` names, checked against the render's size. NaN or infinite pixels
+/// are an error of their own: a reference must be finite, and the map's `--zero-nonfinite`
+/// does not apply to it.
+fn read_reference(path: &Path, width: usize, height: usize) -> Result<RgbImage> {
     let opts = envquad::io::ReadOptions { nonfinite: envquad::io::NonFinitePolicy::Zero, ..Default::default() };
     let loaded = envquad::io::read_image(path, &opts)?;
     let bad = loaded.meta.zeroed_nonfinite_pixels;
     if bad > 0 {
         return Err(Error::invalid_input(path.display().to_string(), format!("{bad} pixel{} of the image to compare with {} NaN or infinite; a reference must be finite", if bad == 1 { "" } else { "s" }, if bad == 1 { "is" } else { "are" })));
+    }
+    if (loaded.image.width, loaded.image.height) != (width, height) {
+        let (w, h) = (loaded.image.width, loaded.image.height);
+        return Err(Error::invalid_input(path.display().to_string(), format!("the image to compare with is {w}x{h}, the render {width}x{height}")));
     }
     Ok(loaded.image)
 }

@@ -76,10 +76,11 @@ fn every_method_renders_and_compare_reports_errors() {
     // Against itself the error is zero.
     let o = envquad(&["render", "--mesh", s(&mesh), "--method", "reference", "--resolution", "40x30", "--spp", "2", "--shadow-rays", "64", "-o", s(&dir.path().join("again.exr")), "--compare", s(&reference)]);
     assert!(stdout(&o).contains("RMSE 0.000000e0"), "{}", stdout(&o));
-    // A size mismatch names the file.
+    // A size mismatch names the file, before the render (no output).
     let small = dir.path().join("small.exr");
     let args = vec!["render", "--mesh", s(&mesh), "--method", "quad", "--resolution", "20x10", "--spp", "1", "-o", s(&small), "--compare", s(&reference), "-q"];
-    assert_one_line_error(&envquad(&args), 4, &["ref.exr", "20x10"]);
+    assert_one_line_error(&envquad(&args), 4, &["ref.exr", "is 40x30, the render 20x10"]);
+    assert!(!small.exists());
     // A reference with a NaN pixel, or none at all, is refused before the render: no output.
     let nan = dir.path().join("nan.pfm");
     let mut px = vec![[0.5f32; 3]; 40 * 30];
