@@ -56,6 +56,7 @@ enum Command {
 }
 
 fn main() {
+    restore_sigpipe();
     let cli = match command().try_get_matches().and_then(|m| Cli::from_arg_matches(&m)) {
         Ok(cli) => cli,
         Err(e) => exit_on_parse_error(e),
@@ -76,6 +77,18 @@ fn main() {
     if let Err(e) = result {
         eprintln!("envquad: {}", one_line(&e.to_string()));
         std::process::exit(e.exit_code());
+    }
+}
+
+/// Rust starts programs with SIGPIPE ignored, so a write to a closed pipe (`envquad bench |
+/// head -3`) is an error, and `println!` panics on it. Command-line tools are expected to end
+/// quietly there instead, as the default action of SIGPIPE does.
+fn restore_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: called first thing in `main`, before any other thread exists; `signal` with
+    // SIG_DFL only resets the disposition of SIGPIPE.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
 

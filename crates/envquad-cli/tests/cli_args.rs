@@ -173,3 +173,25 @@ fn control_characters_in_file_names_are_escaped() {
     // Ordinary names are printed as they are.
     assert_one_line_error(&envquad(&["info", "no such map.hdr"]), 5, &["no such map.hdr: "]);
 }
+
+/// `envquad bench | head -1`: once the reader is gone, the next line ends the process the way
+/// SIGPIPE ends any command-line tool — no panic about a broken pipe.
+#[cfg(unix)]
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    use std::io::BufRead;
+    use std::os::unix::process::ExitStatusExt;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_envquad"))
+        .args(["bench", "--no-large", "--repeat", "1", "--threads", "1"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let first = std::io::BufReader::new(child.stdout.take().unwrap()).lines().next().unwrap().unwrap();
+    assert!(first.starts_with("threads:"), "{first}");
+    // The reader has been dropped: the pipe is closed.
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{err}");
+    assert_eq!(out.status.signal(), Some(libc::SIGPIPE), "status {:?}", out.status);
+}
