@@ -388,6 +388,12 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_rule_reader_knows_every_method() {
+        // `rule` sits below `build` and keeps its own list of the names a file may record.
+        assert_eq!(Method::ALL.map(Method::name), crate::rule::METHOD_NAMES);
+    }
+
+    #[test]
     fn schedule_thresholds() {
         let t = 0.01;
         assert_eq!(Schedule::Fixed.threshold_at(t, 7, 100), t);

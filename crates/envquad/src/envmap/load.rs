@@ -96,7 +96,7 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<EnvMap> {
                 Some(s) => Some(Projection::parse(s).map_err(|_| {
                     Error::format(
                         path,
-                        format!("its {EXR_PROJECTION_ATTRIBUTE} attribute names an unknown projection '{s}' (expected one of latlong, cube, hcross, vcross, angular, mirrorball)"),
+                        format!("its {EXR_PROJECTION_ATTRIBUTE} attribute names an unknown projection '{s}' (expected one of {})", Projection::names()),
                     )
                 })?),
                 None => None,

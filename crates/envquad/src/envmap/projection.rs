@@ -64,12 +64,17 @@ impl Projection {
         }
     }
 
+    /// Every [`Projection::name`], comma-separated, for messages.
+    pub fn names() -> String {
+        Projection::ALL.map(Projection::name).join(", ")
+    }
+
     /// Parses a name as written by [`Projection::name`].
     pub fn parse(s: &str) -> Result<Projection> {
         Projection::ALL
             .into_iter()
             .find(|p| p.name() == s)
-            .ok_or_else(|| Error::invalid_argument(format!("unknown projection '{s}' (expected one of latlong, cube, hcross, vcross, angular, mirrorball)")))
+            .ok_or_else(|| Error::invalid_argument(format!("unknown projection '{s}' (expected one of {})", Projection::names())))
     }
 
     /// Checks that a `width × height` image can carry this projection

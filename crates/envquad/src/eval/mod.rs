@@ -194,7 +194,7 @@ fn rule_metrics(label: String, rule: &Rule, field: &PixelField, norm: Norm, tota
         max_weight,
         mean_weight,
         max_weight_ratio: max_weight / mean_weight.max(heaviest),
-        zero_weight_lights: rule.lights.iter().filter(|l| l.weight_rgb.iter().all(|&w| w == 0.0)).count(),
+        zero_weight_lights: rule.lights.iter().filter(|l| l.weighs_nothing()).count(),
         max_decentration_deg: max_dec,
         voronoi_weight_deviation: deviation,
         irradiance_rms_rel_error: if count > 0 { (sq / count as f64).sqrt() } else { 0.0 },

@@ -271,7 +271,7 @@ pub fn select_lights(set: &RuleSet, choice: RuleChoice, world_from_rule: &WorldF
         },
     };
     let chosen = lights.len();
-    let lights: Vec<_> = lights.into_iter().filter(|(_, _, l)| l.weight_rgb.iter().any(|&w| w != 0.0)).collect();
+    let lights: Vec<_> = lights.into_iter().filter(|(_, _, l)| !l.weighs_nothing()).collect();
     let left_out_zero = chosen - lights.len();
     let rotation = if world_from_rule.is_identity() {
         String::new()

@@ -133,7 +133,7 @@ fn check_source(s: &RuleSource) -> std::result::Result<(), String> {
         return Err(format!("source.up: '{}' is not an up axis (expected 'y' or 'z')", s.up));
     }
     if crate::envmap::Projection::parse(&s.projection).is_err() {
-        return Err(format!("source.projection: unknown projection '{}' (expected one of latlong, cube, hcross, vcross, angular, mirrorball)", s.projection));
+        return Err(format!("source.projection: unknown projection '{}' (expected one of {})", s.projection, crate::envmap::Projection::names()));
     }
     if !s.rotate_deg.is_finite() {
         return Err(format!("source.rotate_deg: {} is not a finite number of degrees", s.rotate_deg));

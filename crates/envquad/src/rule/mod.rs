@@ -6,7 +6,7 @@
 
 mod file;
 
-pub use file::{read_rule_file, rule_from_json, rule_to_json, write_rule_file, CONVENTION, FORMAT_NAME, FORMAT_VERSION};
+pub use file::{read_rule_file, rule_from_json, rule_to_json, write_rule_file, CONVENTION, FORMAT_NAME, FORMAT_VERSION, METHOD_NAMES};
 
 use crate::sphere::{Vec3, WorldFromEnv};
 
@@ -22,6 +22,15 @@ pub struct Light {
     /// Half-angle of the largest cap around `direction` inside its cell (half the angle to
     /// the nearest other direction of the same rule), in degrees: the cone of §4.1.
     pub cone_angle_deg: f64,
+}
+
+impl Light {
+    /// True when the weight is 0 in every channel: the light lights nothing (an empty
+    /// Voronoi cell, one of black pixels only, or an interleaved composite's light that
+    /// coincides with one of lower index).
+    pub fn weighs_nothing(&self) -> bool {
+        self.weight_rgb.iter().all(|&w| w == 0.0)
+    }
 }
 
 /// One quadrature rule: `N` lights.
