@@ -48,8 +48,7 @@ pub fn run(a: EmbedArgs) -> Result<()> {
 }
 
 fn run_in_pool(a: EmbedArgs) -> Result<()> {
-    let ext = a.output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    if ext.as_deref() != Some("exr") {
+    if !crate::common::has_extension(&a.output, "exr") {
         return Err(Error::unsupported(&a.output, "the map with its rule is an OpenEXR file: give -o a name ending in .exr"));
     }
     crate::common::check_outputs(&[("the map", &a.map), ("the rule", &a.rule)], &[("-o", &a.output)])?;

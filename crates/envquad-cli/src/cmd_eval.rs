@@ -1,6 +1,6 @@
 //! `envquad eval MAP RULE [--json]`: the same metrics for every method (`envquad::eval`).
 
-use crate::common::{load_map, read_rule, MapOptions};
+use crate::common::{load_map, MapOptions};
 use clap::Args;
 use envquad::eval::{evaluate, EvalOptions, MAX_NORMALS};
 use envquad::{Error, Result};
@@ -32,7 +32,7 @@ pub struct EvalArgs {
 
 pub fn run(mut a: EvalArgs) -> Result<()> {
     check_normals(a.normals)?;
-    let set = read_rule(&a.rule)?;
+    let set = envquad::export::read_rule_or_embedded(&a.rule)?;
     a.map_opts = a.map_opts.or_rule_source(&set.source);
     let map = load_map(Some(&a.map), &a.map_opts)?;
     let opts = EvalOptions { normals: a.normals, voronoi: !a.no_voronoi, threads: a.threads };

@@ -4,7 +4,7 @@
 //! (tone-mapped) and OUT.json (settings and statistics), each atomically, and prints one
 //! line of statistics. Formats and methods: docs/RENDER.md.
 
-use crate::common::{check_exposure, check_outputs, check_rule_for_map, load_map, read_rule, recorded_rgbe, show_progress, write_text, MapOptions};
+use crate::common::{check_exposure, check_outputs, check_rule_for_map, count, has_extension, load_map, recorded_rgbe, show_progress, write_text, MapOptions};
 use clap::Args;
 use envquad::image::RgbImage;
 use envquad::render::{
@@ -102,8 +102,7 @@ pub fn parse_resolution(s: &str) -> Result<(usize, usize)> {
 /// Checks that an output path names an .exr file, before any work (its folder and the
 /// sidecars' locations are checked by [`check_render_outputs`]).
 pub fn check_output(path: &Path) -> Result<()> {
-    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    if ext.as_deref() != Some("exr") {
+    if !has_extension(path, "exr") {
         return Err(Error::invalid_argument(format!("-o {}: the output must be an .exr file (a .png and a .json are written next to it)", path.display())));
     }
     Ok(())
@@ -279,7 +278,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
     let rule_path = a.rule.clone().or(desc.as_ref().and_then(|d| d.rule.clone()));
     // A rule read before the map, so that the map is decoded as the rule's was (--rgbe).
     let rule_file = match (&rule_path, method.quadrature_mode()) {
-        (Some(p), Some(_)) => Some(read_rule(p)?),
+        (Some(p), Some(_)) => Some(envquad::export::read_rule_or_embedded(p)?),
         _ => None,
     };
     if let Some(set) = &rule_file {
@@ -345,14 +344,8 @@ pub fn run(a: RenderArgs) -> Result<()> {
         b.finish_and_clear();
     }
 
-    let comparison: Option<ImageError> = match (&a.compare, &reference) {
-        (Some(p), Some(other)) => {
-            let c = compare(&out.image, other)
-                .map_err(|e| Error::invalid_input(p.display().to_string(), e.to_string().trim_start_matches("invalid argument: ").to_string()))?;
-            Some(c)
-        }
-        _ => None,
-    };
+    // Its size was checked against the render's by `read_reference`.
+    let comparison: Option<ImageError> = reference.as_ref().map(|r| compare(&out.image, r)).transpose()?;
     let exposure = a.exposure.unwrap_or_else(|| auto_exposure_stops(&out.image));
     let mut sidecar = serde_json::json!({
         "output": a.output.display().to_string(),
@@ -404,7 +397,8 @@ fn read_reference(path: &Path, width: usize, height: usize) -> Result<RgbImage> 
     let loaded = envquad::io::read_image(path, &opts)?;
     let bad = loaded.meta.zeroed_nonfinite_pixels;
     if bad > 0 {
-        return Err(Error::invalid_input(path.display().to_string(), format!("{bad} pixel{} of the image to compare with {} NaN or infinite; a reference must be finite", if bad == 1 { "" } else { "s" }, if bad == 1 { "is" } else { "are" })));
+        let verb = if bad == 1 { "is" } else { "are" };
+        return Err(Error::invalid_input(path.display().to_string(), format!("{} of the image to compare with {verb} NaN or infinite; a reference must be finite", count(bad as usize, "pixel"))));
     }
     if (loaded.image.width, loaded.image.height) != (width, height) {
         let (w, h) = (loaded.image.width, loaded.image.height);

@@ -1,6 +1,6 @@
 //! `envquad show MAP RULE -o fig.png`: the rule's directions over the tone-mapped map.
 
-use crate::common::{check_exposure, check_outputs, check_rule_for_map, count, load_map, read_rule, MapOptions};
+use crate::common::{check_exposure, check_outputs, check_rule_for_map, count, has_extension, load_map, MapOptions};
 use clap::Args;
 use envquad::viz::{rule_overlay, OverlayOptions};
 use envquad::{Error, Result};
@@ -54,8 +54,7 @@ fn check_args(a: &ShowArgs) -> Result<()> {
 
 /// The picture is always PNG: refuse another extension rather than write PNG data under it.
 fn check_png(path: &Path) -> Result<()> {
-    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    if ext.as_deref() != Some("png") {
+    if !has_extension(path, "png") {
         return Err(Error::invalid_argument(format!("-o {}: the picture is a PNG file: give -o a name ending in .png", path.display())));
     }
     Ok(())
@@ -68,7 +67,7 @@ pub fn run(a: ShowArgs) -> Result<()> {
 fn run_in_pool(a: ShowArgs) -> Result<()> {
     check_args(&a)?;
     check_outputs(&[("the map", &a.map), ("the rule", &a.rule)], &[("-o", &a.output)])?;
-    let set = read_rule(&a.rule)?;
+    let set = envquad::export::read_rule_or_embedded(&a.rule)?;
     if let Some(j) = a.only_rule {
         if j >= set.rules.len() {
             return Err(envquad::Error::invalid_argument(format!("--rule {j}: {} has {} (0 to {})", a.rule.display(), count(set.rules.len(), "rule"), set.rules.len() - 1)));

@@ -100,10 +100,9 @@ pub fn check_rule_for_map(map: &EnvMap, set: &RuleSet, rule_path: &Path) -> Resu
     Ok(())
 }
 
-/// Reads the rule of a subcommand's `RULE` argument: a rule file, or an OpenEXR map written
-/// by `envquad embed` (its embedded rule is used), as `envquad export` takes it.
-pub fn read_rule(path: &Path) -> Result<RuleSet> {
-    envquad::export::read_rule_or_embedded(path)
+/// True when `path`'s extension is `ext` (lowercase), in any case: `S.PNG` is a PNG name.
+pub fn has_extension(path: &Path, ext: &str) -> bool {
+    path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case(ext))
 }
 
 /// Loads `path`, or the embedded default map when `path` is `None`.
