@@ -88,15 +88,8 @@ fn threads_is_taken_wherever_work_runs_in_parallel() {
 /// instruction counts are for one thread); 0 is refused.
 #[test]
 fn bench_takes_threads_and_prints_it() {
-    use std::io::BufRead;
     assert_one_line_error(&envquad(&["bench", "--no-large", "--threads", "0"]), 2, &["threads must be at least 1"]);
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_envquad"))
-        .args(["bench", "--no-large", "--repeat", "1", "--threads", "1"])
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let first = std::io::BufReader::new(child.stdout.take().unwrap()).lines().next().unwrap().unwrap();
+    let (mut child, first) = bench_on_one_thread(std::process::Stdio::null());
     child.kill().unwrap();
     child.wait().unwrap();
     assert_eq!(first, "threads: 1 (--threads)");
@@ -179,19 +172,26 @@ fn control_characters_in_file_names_are_escaped() {
 #[cfg(unix)]
 #[test]
 fn a_closed_pipe_ends_quietly() {
-    use std::io::BufRead;
     use std::os::unix::process::ExitStatusExt;
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_envquad"))
-        .args(["bench", "--no-large", "--repeat", "1", "--threads", "1"])
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let first = std::io::BufReader::new(child.stdout.take().unwrap()).lines().next().unwrap().unwrap();
+    let (child, first) = bench_on_one_thread(std::process::Stdio::piped());
     assert!(first.starts_with("threads:"), "{first}");
     // The reader has been dropped: the pipe is closed.
     let out = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{err}");
     assert_eq!(out.status.signal(), Some(libc::SIGPIPE), "status {:?}", out.status);
+}
+
+/// `envquad bench --no-large --repeat 1 --threads 1` on the embedded map, started with its
+/// stdout piped and read up to the first line, which is returned; its stdout pipe is closed.
+fn bench_on_one_thread(stderr: std::process::Stdio) -> (std::process::Child, String) {
+    use std::io::BufRead;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_envquad"))
+        .args(["bench", "--no-large", "--repeat", "1", "--threads", "1"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(stderr)
+        .spawn()
+        .unwrap();
+    let first = std::io::BufReader::new(child.stdout.take().unwrap()).lines().next().unwrap().unwrap();
+    (child, first)
 }
