@@ -139,7 +139,12 @@ fn exit_on_parse_error(e: clap::Error) -> ! {
 fn one_line_parse_error(mut e: clap::Error, args: &[String]) -> String {
     // The usage block is several lines and the pointer to --help is replaced by our own.
     e.remove(ContextKind::Usage);
-    let rendered = e.render().to_string();
+    let mut rendered = e.render().to_string();
+    // An argument with a newline (`-n $'1\n2'`) is quoted in the message as it is: escape it
+    // first, or its lines would be taken for clap's notes.
+    for arg in args.iter().filter(|a| a.chars().any(char::is_control)) {
+        rendered = rendered.replace(arg.as_str(), &one_line(arg));
+    }
     let mut lines = rendered.lines().map(str::trim).filter(|l| !l.is_empty() && !l.starts_with("For more information"));
     let first = lines.next().unwrap_or("invalid arguments");
     let mut message = first.strip_prefix("error: ").unwrap_or(first).to_string();
