@@ -1,8 +1,9 @@
-//! `envquad build MAP -n N --method … -o RULE.json`.
+//! `envquad build MAP -n N --method … -o RULE.json`, and `envquad build MAP… -o FOLDER/`
+//! for many maps at once (`build_batch.rs`).
 
 use crate::common::{check_outputs, load_map, show_progress, MapOptions};
 use clap::Args;
-use envquad::build::{build, BuildParams, HistoryRow, Method, Norm, Progress, Schedule, Steering};
+use envquad::build::{build, BuildOutput, BuildParams, HistoryRow, Method, Norm, Progress, Schedule, Steering};
 use envquad::{Error, Result};
 use std::path::{Path, PathBuf};
 
@@ -11,8 +12,10 @@ const DEFAULT_RULES: usize = 16;
 
 #[derive(Args)]
 pub struct BuildArgs {
-    /// The map; the embedded default map when omitted.
-    pub map: Option<PathBuf>,
+    /// The map, or several maps (one rule each, written into the folder -o names); the
+    /// embedded default map when omitted.
+    #[arg(value_name = "MAP")]
+    pub maps: Vec<PathBuf>,
     /// Number of lights N (per rule).
     #[arg(short = 'n', long = "lights", default_value_t = 64)]
     pub n: usize,
@@ -65,9 +68,17 @@ pub struct BuildArgs {
     /// (columns in docs/FORMAT.md).
     #[arg(long)]
     pub history: Option<PathBuf>,
-    /// Output rule file (JSON).
+    /// Output rule file (JSON); with several maps, or when it is a folder or ends in '/', the
+    /// folder (created if missing) that gets one rule per map, named after it (MAP's stem + .json).
     #[arg(short = 'o', long)]
     pub output: PathBuf,
+    /// With several maps: build this many at once, each on its share of --threads (the rules
+    /// do not depend on it; memory grows with it).
+    #[arg(short = 'j', long, default_value_t = 1)]
+    pub jobs: usize,
+    /// Leave out a map whose rule file already exists (whatever options built it).
+    #[arg(long)]
+    pub skip_existing: bool,
     /// No progress bar, no summary.
     #[arg(short, long)]
     pub quiet: bool,
@@ -114,7 +125,30 @@ fn check_method_options(a: &BuildArgs, method: Method) -> Result<()> {
 pub fn run(a: BuildArgs) -> Result<()> {
     let method = Method::parse(&a.method).unwrap_or(Method::Incremental);
     check_method_options(&a, method)?;
-    let params = BuildParams {
+    if a.jobs == 0 {
+        return Err(Error::invalid_argument("--jobs must be at least 1"));
+    }
+    let params = params(&a, method);
+    if crate::build_batch::is_batch(&a) {
+        return crate::build_batch::run(&a, &params);
+    }
+    let map = a.maps.first().map(PathBuf::as_path);
+    if a.skip_existing && a.output.exists() {
+        if !a.quiet {
+            println!("skipped {}: the rule file exists (--skip-existing)", a.output.display());
+        }
+        return Ok(());
+    }
+    let summary = build_one(&a, &params, map, &a.output, a.history.as_deref(), show_progress(a.quiet))?;
+    if !a.quiet {
+        println!("{summary}");
+    }
+    Ok(())
+}
+
+/// The library's parameters for the flags.
+fn params(a: &BuildArgs, method: Method) -> BuildParams {
+    BuildParams {
         method,
         n: a.n,
         m: a.m,
@@ -127,15 +161,22 @@ pub fn run(a: BuildArgs) -> Result<()> {
         threads: a.threads,
         steering: Steering::parse(&a.steering).unwrap_or_default(),
         schedule: Schedule::parse(&a.schedule).unwrap_or_default(),
-    };
-    let mut outputs: Vec<(&str, &Path)> = vec![("-o", &a.output)];
-    if let Some(h) = &a.history {
+    }
+}
+
+/// Builds the rule of one map (the embedded one for `None`) and writes it to `output` (and
+/// its history to `history`), both or neither; a progress bar on stderr when `bar`. Returns
+/// the summary to print: what was written, its max weight and decentration, and a note when
+/// the iteration cap was reached.
+pub(crate) fn build_one(a: &BuildArgs, params: &BuildParams, map: Option<&Path>, output: &Path, history: Option<&Path>, bar: bool) -> Result<String> {
+    let mut outputs: Vec<(&str, &Path)> = vec![("-o", output)];
+    if let Some(h) = history {
         outputs.push(("--history", h));
     }
-    let inputs: Vec<(&str, &Path)> = a.map.iter().map(|m| ("the map", m.as_path())).collect();
+    let inputs: Vec<(&str, &Path)> = map.iter().map(|&m| ("the map", m)).collect();
     check_outputs(&inputs, &outputs)?;
-    let map = load_map(a.map.as_deref(), &a.map_opts)?;
-    let bar = show_progress(a.quiet).then(|| {
+    let env = load_map(map, &a.map_opts)?;
+    let bar = bar.then(|| {
         let b = indicatif::ProgressBar::new(a.n as u64);
         b.set_style(indicatif::ProgressStyle::with_template("{spinner} building {pos}/{len} lights [{bar:30}] {msg} ({elapsed})").unwrap().progress_chars("=> "));
         b
@@ -147,50 +188,54 @@ pub fn run(a: BuildArgs) -> Result<()> {
             b.set_message(format!("max weight {:.4e}", p.max_weight));
         }
     };
-    let out = build(&map, &params, Some(&cb))?;
+    let out = build(&env, params, Some(&cb))?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
     // The rule and its history appear together or not at all.
     let mut batch = envquad::io::OutputBatch::new();
-    batch.stage(&a.output, |p| envquad::rule::write_rule_file(p, &out.rules))?;
-    if let Some(h) = &a.history {
+    batch.stage(output, |p| envquad::rule::write_rule_file(p, &out.rules))?;
+    if let Some(h) = history {
         batch.stage(h, |p| crate::common::write_text(p, &history_csv(&out.history)))?;
     }
     batch.commit()?;
-    if !a.quiet {
-        let s = &out.rules.stats;
-        let f = |k: &str| s.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
-        let rules = out.rules.rules.len();
-        let theta_deg = params.threshold_rad().to_degrees();
-        let lights = format!("{}{} light{} ({})", if rules > 1 { format!("{rules} rules × ") } else { String::new() }, a.n, if a.n == 1 { "" } else { "s" }, method.name());
-        let weight = |w: f64, ratio: f64| format!("max weight {w:.4e} ({ratio:.2}× the lower bound)");
-        if method == Method::Interleaved {
-            // §4.2 runs a fixed number of rounds: θ_T bounds only the initial rule, and the
-            // separate rules end decentred by the composite steps — say so, with the composite.
-            let c = |k: &str| s.get("composite").and_then(|c| c.get(k)).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
-            println!(
-                "wrote {}: {lights}; separate rules: {}, max decentration {:.3}° after {} rounds (θ_T {theta_deg:.3}° bounds the initial rule); composite of {}: {}, max decentration {:.3}°; {:.3} s",
-                a.output.display(),
-                weight(f("max_weight"), f("max_weight_ratio")),
-                f("max_decentration_deg"),
-                a.rounds,
-                rules * a.n,
-                weight(c("max_weight"), c("max_weight_ratio")),
-                c("max_decentration_deg"),
-                f("build_seconds"),
-            );
-        } else {
-            let relaxed = if method.is_voronoi() { format!(", max decentration {:.3}° (θ_T {theta_deg:.3}°)", f("max_decentration_deg")) } else { String::new() };
-            println!("wrote {}: {lights}, {}{relaxed}, {:.3} s", a.output.display(), weight(f("max_weight"), f("max_weight_ratio")), f("build_seconds"));
-        }
-        let converged = s.get("converged").or_else(|| s.get("initial_rule").and_then(|i| i.get("converged")));
-        if converged.and_then(|v| v.as_bool()) == Some(false) {
-            let which = if method == Method::Interleaved { " of the initial rule" } else { "" };
-            println!("note: the iteration cap ({}) was reached before every decentration{which} fell below θ_T", a.max_iterations);
-        }
+    Ok(summary(a, params, output, &out))
+}
+
+/// The summary line (two with the iteration cap's note) of a rule written to `output`.
+fn summary(a: &BuildArgs, params: &BuildParams, output: &Path, out: &BuildOutput) -> String {
+    let method = params.method;
+    let s = &out.rules.stats;
+    let f = |k: &str| s.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
+    let rules = out.rules.rules.len();
+    let theta_deg = params.threshold_rad().to_degrees();
+    let lights = format!("{}{} light{} ({})", if rules > 1 { format!("{rules} rules × ") } else { String::new() }, a.n, if a.n == 1 { "" } else { "s" }, method.name());
+    let weight = |w: f64, ratio: f64| format!("max weight {w:.4e} ({ratio:.2}× the lower bound)");
+    let mut text = if method == Method::Interleaved {
+        // §4.2 runs a fixed number of rounds: θ_T bounds only the initial rule, and the
+        // separate rules end decentred by the composite steps — say so, with the composite.
+        let c = |k: &str| s.get("composite").and_then(|c| c.get(k)).and_then(|v| v.as_f64()).unwrap_or(f64::NAN);
+        format!(
+            "wrote {}: {lights}; separate rules: {}, max decentration {:.3}° after {} rounds (θ_T {theta_deg:.3}° bounds the initial rule); composite of {}: {}, max decentration {:.3}°; {:.3} s",
+            output.display(),
+            weight(f("max_weight"), f("max_weight_ratio")),
+            f("max_decentration_deg"),
+            a.rounds,
+            rules * a.n,
+            weight(c("max_weight"), c("max_weight_ratio")),
+            c("max_decentration_deg"),
+            f("build_seconds"),
+        )
+    } else {
+        let relaxed = if method.is_voronoi() { format!(", max decentration {:.3}° (θ_T {theta_deg:.3}°)", f("max_decentration_deg")) } else { String::new() };
+        format!("wrote {}: {lights}, {}{relaxed}, {:.3} s", output.display(), weight(f("max_weight"), f("max_weight_ratio")), f("build_seconds"))
+    };
+    let converged = s.get("converged").or_else(|| s.get("initial_rule").and_then(|i| i.get("converged")));
+    if converged.and_then(|v| v.as_bool()) == Some(false) {
+        let which = if method == Method::Interleaved { " of the initial rule" } else { "" };
+        text.push_str(&format!("\nnote: the iteration cap ({}) was reached before every decentration{which} fell below θ_T", a.max_iterations));
     }
-    Ok(())
+    text
 }
 
 /// The `--history` CSV: header, then one row per insertion (or round).

@@ -187,6 +187,51 @@ fn same_file(a: &Path, b: &Path) -> bool {
     false
 }
 
+/// The files a many-map command reads (`envquad build MAP… -o FOLDER/`), so that each of
+/// thousands of outputs is checked against all of them at once: by [`path_identity`] and, on
+/// Unix, by device and inode (hard links), as [`check_outputs`] does pair by pair.
+pub struct InputFiles<'a> {
+    by_path: std::collections::HashMap<PathBuf, &'a Path>,
+    by_inode: std::collections::HashMap<(u64, u64), &'a Path>,
+}
+
+impl<'a> InputFiles<'a> {
+    pub fn new(inputs: impl IntoIterator<Item = &'a Path>) -> Self {
+        let (mut by_path, mut by_inode) = (std::collections::HashMap::new(), std::collections::HashMap::new());
+        for p in inputs {
+            if let Some(id) = path_identity(p) {
+                by_path.insert(id, p);
+            }
+            #[cfg(unix)]
+            if let Ok(m) = std::fs::metadata(p) {
+                use std::os::unix::fs::MetadataExt;
+                by_inode.insert((m.dev(), m.ino()), p);
+            }
+        }
+        InputFiles { by_path, by_inode }
+    }
+
+    /// Refuses `out` (named `what` on the command line) when it is one of the inputs, and an
+    /// output location [`envquad::io::check_output_path`] refuses.
+    pub fn check_output(&self, what: &str, out: &Path) -> Result<()> {
+        let mut input = path_identity(out).and_then(|id| self.by_path.get(&id).copied());
+        #[cfg(unix)]
+        if input.is_none() {
+            use std::os::unix::fs::MetadataExt;
+            input = std::fs::metadata(out).ok().and_then(|m| self.by_inode.get(&(m.dev(), m.ino())).copied());
+        }
+        if let Some(input) = input {
+            return Err(Error::invalid_argument(format!(
+                "{what} {}: that file is also an input (the map {}); choose another output path",
+                out.display(),
+                input.display()
+            )));
+        }
+        envquad::io::check_output_path(out)?;
+        Ok(())
+    }
+}
+
 /// Refuses, before any work, outputs that would destroy an input or each other, and output
 /// locations that cannot be written (see [`envquad::io::check_output_path`]: a missing
 /// folder, a directory, FIFO or device in the way).

@@ -4,6 +4,7 @@
 //! with its arguments. Errors, argument parse errors included, are printed as one line,
 //! `envquad: <file>: <problem>`, and the exit status says what kind of failure it was (see `envquad::Error::exit_code`).
 
+mod build_batch;
 mod cmd_bench;
 mod cmd_build;
 mod cmd_compare;

@@ -35,7 +35,7 @@ fn parse_errors_are_one_line_naming_the_argument() {
     }
     let o = envquad(&["build", "--help"]);
     assert_eq!(o.status.code(), Some(0));
-    assert!(stdout(&o).contains("Usage: envquad build [OPTIONS] --output <OUTPUT> [MAP]"), "{}", stdout(&o));
+    assert!(stdout(&o).contains("Usage: envquad build [OPTIONS] --output <OUTPUT> [MAP]..."), "{}", stdout(&o));
     let o = envquad(&["--version"]);
     assert_eq!(o.status.code(), Some(0));
     assert_eq!(stdout(&o).trim(), format!("envquad {}", env!("CARGO_PKG_VERSION")));
