@@ -33,7 +33,7 @@
 //! do not depend on which scan a move took. The tests compare every walked move of two real
 //! builds with a full scan (`VERIFY_WALKS`) and 600 walked Lloyd steps with brute force.
 
-use super::{sort_row, Change, Traversal};
+use super::traversal::{sort_row, Change, Traversal};
 use crate::build::cap_rows::{wrapped_runs, Columns, PolarCap};
 use crate::build::cell::Cap;
 use crate::build::latlong_tables::LatLongTables;
