@@ -324,13 +324,20 @@ pub struct BuildOutput {
 }
 
 /// Builds a rule set for `map`. `progress` is called as directions are placed.
+///
+/// Errors: [`Error::InvalidArgument`] for out-of-range parameters; [`Error::InvalidInput`]
+/// naming the map when its size does not fit its projection, when its total ∫ L dω is not
+/// finite (NaN or infinite pixels in a map made with [`EnvMap::new`]; [`EnvMap::try_new`]
+/// and the file readers refuse them), when it is black, or when `N` exceeds its lit pixels.
 pub fn build(map: &EnvMap, params: &BuildParams, progress: Option<&(dyn Fn(Progress) + Sync)>) -> Result<BuildOutput> {
     validate(params)?;
+    map.check_shape()?;
     let run = || -> Result<BuildOutput> {
         let t0 = std::time::Instant::now();
         let mut out = if params.method.is_voronoi() {
             let field = PixelField::new(map, params.norm);
             let prep_s = t0.elapsed().as_secs_f64();
+            check_finite_total(map, field.total.energy_rgb)?;
             check_counts(map, params, field.total.mass, field.total.lit_pixels)?;
             let mut out = match params.method {
                 Method::Lloyd => lloyd::build_lloyd(&field, params, progress),
@@ -369,11 +376,15 @@ fn validate(p: &BuildParams) -> Result<()> {
     Ok(())
 }
 
-/// Refuses a black map and `N` above the number of lit pixels (every light needs one).
-/// Public so that callers running many builds (`envquad compare`, `bench`) can refuse such a
-/// map before the first output; `total_mass` and `lit_pixels` are a [`PixelField`]'s totals.
+/// Refuses a map whose total mass is not finite, a black map and `N` above the number of
+/// lit pixels (every light needs one). Public so that callers running many builds
+/// (`envquad compare`, `bench`) can refuse such a map before the first output; `total_mass`
+/// and `lit_pixels` are a [`PixelField`]'s totals.
 pub fn check_counts(map: &EnvMap, p: &BuildParams, total_mass: f64, lit_pixels: u64) -> Result<()> {
-    let ctx = || if map.source.file.is_empty() { "map".to_string() } else { map.source.file.clone() };
+    let ctx = || map.error_context();
+    if !total_mass.is_finite() {
+        return Err(Error::invalid_input(ctx(), format!("its total {} ∫ ‖L‖ dω is {total_mass}, not a finite number: {NON_FINITE_PIXELS}", p.norm.name())));
+    }
     if total_mass <= 0.0 {
         return Err(Error::invalid_input(ctx(), format!("the map is black (no pixel has positive {}); there is no light to place", p.norm.name())));
     }
@@ -381,6 +392,20 @@ pub fn check_counts(map: &EnvMap, p: &BuildParams, total_mass: f64, lit_pixels: 
         return Err(Error::invalid_input(ctx(), format!("N = {} is larger than the number of lit pixels ({}); every light needs at least one", p.n, lit_pixels)));
     }
     Ok(())
+}
+
+/// Why a map made in memory can have a total that is not finite.
+const NON_FINITE_PIXELS: &str = "some pixels are NaN or infinite (EnvMap::try_new refuses such an image, the file readers refuse or zero them)";
+
+/// Refuses a map whose total ∫ L dω (`energy_rgb`, summed by the caller) is not finite: the
+/// cheap check that keeps a map made with [`EnvMap::new`] from NaN pixels from giving NaN
+/// weights, for [`build`] and [`crate::eval::evaluate`].
+pub(crate) fn check_finite_total(map: &EnvMap, energy_rgb: [f64; 3]) -> Result<()> {
+    if energy_rgb.iter().all(|v| v.is_finite()) {
+        return Ok(());
+    }
+    let [r, g, b] = energy_rgb;
+    Err(Error::invalid_input(map.error_context(), format!("its total ∫ L dω [{r}, {g}, {b}] is not finite: {NON_FINITE_PIXELS}")))
 }
 
 #[cfg(test)]

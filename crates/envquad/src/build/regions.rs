@@ -229,6 +229,12 @@ pub(crate) fn build_by_regions(map: &EnvMap, p: &BuildParams) -> Result<BuildOut
         _ => unreachable!("build_by_regions is called for the region methods only"),
     };
     let moments = integrate(ll, &tables, &regions, p.norm);
+    // The rectangles partition the map, so their sum is its total.
+    let mut total = Moments::default();
+    for m in &moments {
+        total.add(m);
+    }
+    super::check_finite_total(map, total.energy_rgb)?;
     let directions: Vec<_> = moments
         .iter()
         .zip(&regions)
@@ -244,10 +250,6 @@ pub(crate) fn build_by_regions(map: &EnvMap, p: &BuildParams) -> Result<BuildOut
         .zip(cones)
         .map(|((&d, m), cone)| Light { direction: d, weight_rgb: m.energy_rgb, solid_angle_sr: m.solid_angle_sr, cone_angle_deg: cone })
         .collect();
-    let mut total = Moments::default();
-    for m in &moments {
-        total.add(m);
-    }
     let mut stats = weight_stats(p.norm, moments.iter(), total.max_pixel_mass);
     stats.insert("regions".into(), json!(regions.len()));
     if !std::ptr::eq(ll, map) {

@@ -2,8 +2,9 @@
 //! rotation from the map's frame to the canonical frame.
 //!
 //! [`EnvMap`] is what the rule builder, the renderer and the evaluation read. It only holds
-//! finite, non-negative radiance (negatives from lossy compression are clamped on load and
-//! counted; NaN/Inf are refused or zeroed on request).
+//! finite, non-negative radiance: negatives from lossy compression are clamped on load and
+//! counted, NaN/Inf are refused or zeroed on request, and [`EnvMap::try_new`] refuses an
+//! in-memory image with any of them ([`EnvMap::new`] trusts its caller).
 //!
 //! - [`Projection`] (`projection.rs`) dispatches to one file per layout: `cube.rs`
 //!   (OpenEXR's cube strip and the face geometry), `cross.rs` (horizontal and vertical
@@ -90,15 +91,54 @@ pub struct EnvMap {
 }
 
 impl EnvMap {
-    /// A map from an image already known to be finite and non-negative.
+    /// A map from an image, **unchecked**: for data already known to be good (the file
+    /// readers' output, a resampling or halving of a good map, a test's synthetic map). The
+    /// image's size must fit the projection and every pixel must be finite and
+    /// non-negative, but nothing here looks. [`crate::build::build`] and
+    /// [`crate::eval::evaluate`] refuse a map whose size does not fit or whose total is not
+    /// finite; a negative pixel is summed in as it is, and [`EnvMap::radiance`] panics on a
+    /// zero-sized map. Data from outside envquad (an array, a binding) belongs in
+    /// [`EnvMap::try_new`].
     pub fn new(image: RgbImage, projection: Projection) -> Self {
         EnvMap { image, projection, world_from_env: WorldFromEnv::default(), source: SourceInfo { format: "memory".into(), ..Default::default() } }
     }
-    /// Like [`EnvMap::new`], but checks that the image's size fits the projection
-    /// (see [`Projection::check_size`]); `context` names the map in the error.
+    /// A map from an image, checked: its size must fit the projection
+    /// ([`Projection::check_size`]; a zero-sized image fits none), `image.data` must hold
+    /// `width × height` pixels, and every pixel must be finite and non-negative. The file
+    /// readers clamp negatives and refuse or zero NaN/Inf on load
+    /// ([`crate::io::ReadOptions`]); an image from memory is not repaired but refused.
+    ///
+    /// Errors: [`Error::InvalidInput`] about `context` (the name of the map, e.g. "map"),
+    /// saying what is wrong; for bad pixels, how many there are and the first in row-major
+    /// order, with its position and value.
     pub fn try_new(image: RgbImage, projection: Projection, context: &str) -> Result<Self> {
-        projection.check_size(image.width, image.height).map_err(|m| Error::invalid_input(context, m))?;
+        check_shape(&image, projection).map_err(|m| Error::invalid_input(context, m))?;
+        let bad = |p: &[f32; 3]| p.iter().any(|&v| !v.is_finite() || v < 0.0);
+        if let Some(i) = image.data.par_iter().position_first(bad) {
+            let count = image.data[i..].par_iter().filter(|p| bad(p)).count();
+            let (x, y, p) = (i % image.width, i / image.width, image.data[i]);
+            return Err(Error::invalid_input(
+                context,
+                format!(
+                    "{count} pixel{} NaN, infinite or negative (radiance must be finite and non-negative); the first is ({x}, {y}) = [{:?}, {:?}, {:?}]",
+                    if count == 1 { " is" } else { "s are" },
+                    p[0],
+                    p[1],
+                    p[2]
+                ),
+            ));
+        }
         Ok(EnvMap::new(image, projection))
+    }
+    /// The O(1) part of [`EnvMap::try_new`]'s checks, for a map that may have been made with
+    /// [`EnvMap::new`] or a struct literal: the size fits the projection and `image.data`
+    /// holds every pixel. An [`Error::InvalidInput`] naming the map.
+    pub(crate) fn check_shape(&self) -> Result<()> {
+        check_shape(&self.image, self.projection).map_err(|m| Error::invalid_input(self.error_context(), m))
+    }
+    /// The map's name in errors: its file, or "map" for one built in memory.
+    pub(crate) fn error_context(&self) -> String {
+        if self.source.file.is_empty() { "map".to_string() } else { self.source.file.clone() }
     }
     /// Width in pixels.
     pub fn width(&self) -> usize {
@@ -121,14 +161,17 @@ impl EnvMap {
     pub fn pixel_solid_angle_sr(&self, x: usize, y: usize) -> f64 {
         self.projection.pixel_solid_angle(self.image.width, self.image.height, x, y)
     }
-    /// The pixel containing canonical-frame direction `d`.
+    /// The pixel containing canonical-frame direction `d`. Panics on a zero-sized map, which
+    /// only [`EnvMap::new`] or a struct literal can make ([`EnvMap::try_new`] and the file
+    /// readers refuse one); no check here, as renderers call this per ray.
     pub fn pixel_of_direction(&self, d: Vec3) -> (usize, usize) {
         let (px, py) = self.projection.direction_to_pixel(self.image.width, self.image.height, self.world_from_env.apply_inverse(d));
         let x = (px.floor().max(0.0) as usize).min(self.image.width - 1);
         let y = (py.floor().max(0.0) as usize).min(self.image.height - 1);
         (x, y)
     }
-    /// Radiance seen in canonical direction `d` (nearest pixel).
+    /// Radiance seen in canonical direction `d` (nearest pixel). Panics on a zero-sized map,
+    /// as [`EnvMap::pixel_of_direction`].
     pub fn radiance(&self, d: Vec3) -> [f32; 3] {
         let (x, y) = self.pixel_of_direction(d);
         self.image.get(x, y)
@@ -165,6 +208,16 @@ impl EnvMap {
     pub fn solid_angle_table(&self) -> SolidAngleTable {
         SolidAngleTable::new(self.projection, self.image.width, self.image.height)
     }
+}
+
+/// Why `image` cannot carry `projection`: a size that does not fit it, or a pixel vector of
+/// another length than `width × height`.
+fn check_shape(image: &RgbImage, projection: Projection) -> std::result::Result<(), String> {
+    projection.check_size(image.width, image.height)?;
+    if image.width.checked_mul(image.height) != Some(image.data.len()) {
+        return Err(format!("the image is {}x{} but holds {} pixels", image.width, image.height, image.data.len()));
+    }
+    Ok(())
 }
 
 /// Every pixel's exact solid angle in sr for one projection and size, row-major.

@@ -98,7 +98,9 @@ pub struct Evaluation {
 pub const MAX_NORMALS: usize = 1_000_000;
 
 /// Evaluates `set` against `map`, which must be the map it was built for (same size,
-/// projection, rotation and up axis; checked).
+/// projection, rotation and up axis; checked). A map whose size does not fit its projection
+/// or whose total ∫ L dω is not finite (NaN or infinite pixels in a map made with
+/// [`EnvMap::new`]) is an [`Error::InvalidInput`] naming it.
 pub fn evaluate(map: &EnvMap, set: &RuleSet, opts: &EvalOptions) -> Result<Evaluation> {
     if opts.normals == 0 {
         return Err(Error::invalid_argument("the irradiance error needs at least one normal"));
@@ -106,6 +108,7 @@ pub fn evaluate(map: &EnvMap, set: &RuleSet, opts: &EvalOptions) -> Result<Evalu
     if opts.normals > MAX_NORMALS {
         return Err(Error::invalid_argument(format!("at most {MAX_NORMALS} normals for the irradiance error, got {}", opts.normals)));
     }
+    map.check_shape()?;
     check_same_map(map, set)?;
     crate::threads::with_threads(opts.threads, || evaluate_in_pool(map, set, opts))?
 }
@@ -114,6 +117,7 @@ fn evaluate_in_pool(map: &EnvMap, set: &RuleSet, opts: &EvalOptions) -> Result<E
     let t0 = std::time::Instant::now();
     let norm = set.method.get("norm").and_then(|v| v.as_str()).and_then(Norm::parse).unwrap_or_default();
     let field = PixelField::new(map, norm);
+    crate::build::check_finite_total(map, field.total.energy_rgb)?;
     let lum_field_own;
     let lum_field = if norm == Norm::Luminance {
         &field
@@ -207,7 +211,7 @@ fn rule_metrics(label: String, rule: &Rule, field: &PixelField, norm: Norm, tota
 /// and `embed` all check with this.
 pub fn check_same_map(map: &EnvMap, set: &RuleSet) -> Result<()> {
     let s = &set.source;
-    let ctx = if map.source.file.is_empty() { "map".to_string() } else { map.source.file.clone() };
+    let ctx = map.error_context();
     if (s.width, s.height) != (map.width(), map.height()) || s.projection != map.projection.name() {
         return Err(Error::invalid_input(
             ctx,

@@ -138,7 +138,9 @@ fn strata(spp: usize) -> (usize, usize) {
 /// methods are then lighting errors, not anti-aliasing noise), and rows may be rendered in
 /// any order on any number of threads with a bitwise identical result.
 ///
-/// `progress` is called with the number of rows finished so far.
+/// `progress` is called with the number of rows finished so far. Errors: an empty image or
+/// `spp` 0 ([`Error::InvalidArgument`]); a map whose size does not fit its projection or
+/// a bad camera ([`Error::InvalidInput`]).
 pub fn render(
     scene: &Scene,
     accel: &SceneAccel,
@@ -154,6 +156,7 @@ pub fn render(
     if settings.spp == 0 {
         return Err(Error::invalid_argument("spp (eye rays per pixel) must be at least 1"));
     }
+    env.check_shape()?;
     let cam = scene.camera.rays(w, h)?;
     let (rows_s, cols_s) = strata(settings.spp);
     let done = AtomicUsize::new(0);

@@ -46,8 +46,9 @@ pub struct EnvImportance<'a> {
 
 impl<'a> EnvImportance<'a> {
     /// Builds the distribution over `map`'s pixels. [`Error::InvalidInput`] for a map with no
-    /// light (all pixels black).
+    /// light (all pixels black) or one whose size does not fit its projection.
     pub fn new(map: &'a EnvMap) -> Result<Self> {
+        map.check_shape()?;
         let (w, h) = (map.width(), map.height());
         let mut weights = vec![0.0f64; w * h];
         for y in 0..h {

@@ -1,0 +1,136 @@
+//! Bad data handed to the library in memory, with no file reader in between (what a binding
+//! passes from arrays): every case is a typed error naming the data and the problem, never a
+//! panic and never NaN in the output.
+
+use envquad::build::{build, BuildParams, Method, Norm};
+use envquad::envmap::{EnvMap, Projection};
+use envquad::eval::{evaluate, EvalOptions};
+use envquad::image::RgbImage;
+use envquad::Error;
+
+fn ones(w: usize, h: usize) -> RgbImage {
+    RgbImage::from_data(w, h, vec![[1.0; 3]; w * h])
+}
+
+/// The context and message of an [`Error::InvalidInput`]; fails on any other outcome.
+fn invalid_input<T>(r: envquad::Result<T>) -> (String, String) {
+    match r {
+        Err(Error::InvalidInput { context, message }) => (context, message),
+        Err(e) => panic!("expected an InvalidInput error, got {e:?}"),
+        Ok(_) => panic!("expected an InvalidInput error, got Ok"),
+    }
+}
+
+#[test]
+fn try_new_refuses_nan_infinite_and_negative_pixels_naming_the_first() {
+    for (v, shown) in [(f32::NAN, "NaN"), (f32::INFINITY, "inf"), (f32::NEG_INFINITY, "-inf"), (-1.0, "-1.0")] {
+        let mut img = ones(64, 32);
+        img.data[100] = [1.0, v, 0.5];
+        img.data[2000] = [v; 3];
+        let (context, message) = invalid_input(EnvMap::try_new(img, Projection::LatLong, "map"));
+        assert_eq!(context, "map");
+        assert!(message.contains("2 pixels are NaN, infinite or negative"), "{message}");
+        assert!(message.contains(&format!("the first is (36, 1) = [1.0, {shown}, 0.5]")), "{message}");
+    }
+    let mut img = ones(64, 32);
+    img.data[64 * 31 + 63] = [0.0, 0.0, -1e-30];
+    let (_, message) = invalid_input(EnvMap::try_new(img, Projection::LatLong, "sky"));
+    assert!(message.contains("1 pixel is NaN, infinite or negative") && message.contains("(63, 31) = [0.0, 0.0, -1e-30]"), "{message}");
+    // Zero and negative zero are radiance like any other.
+    let mut img = ones(64, 32);
+    img.data[5] = [0.0, -0.0, 0.0];
+    let map = EnvMap::try_new(img, Projection::LatLong, "map").unwrap();
+    assert_eq!(map.image.data[5], [0.0, -0.0, 0.0]);
+}
+
+#[test]
+fn try_new_refuses_a_zero_sized_image_and_a_short_pixel_vector() {
+    for p in Projection::ALL {
+        let (context, message) = invalid_input(EnvMap::try_new(RgbImage::new(0, 0), p, "map"));
+        assert_eq!(context, "map");
+        assert!(message.contains("zero-sized image (0x0)"), "{p:?}: {message}");
+    }
+    let short = RgbImage { width: 64, height: 32, data: vec![[1.0; 3]; 100] };
+    let (_, message) = invalid_input(EnvMap::try_new(short, Projection::LatLong, "map"));
+    assert!(message.contains("64x32 but holds 100 pixels"), "{message}");
+}
+
+/// A 64×32 lat-long map of 1 with one pixel `[1, v, 1]`, made without checks.
+fn unchecked_map_with(v: f32) -> EnvMap {
+    let mut img = ones(64, 32);
+    img.data[100] = [1.0, v, 1.0];
+    EnvMap::new(img, Projection::LatLong)
+}
+
+#[test]
+fn build_and_evaluate_refuse_a_map_whose_total_is_not_finite() {
+    let good = build(&EnvMap::new(ones(64, 32), Projection::LatLong), &BuildParams { n: 8, ..Default::default() }, None).unwrap().rules;
+    for v in [f32::NAN, f32::INFINITY] {
+        let map = unchecked_map_with(v);
+        // The max norm ignores a NaN channel (f64::max), so its mass stays finite: only the
+        // RGB total shows it.
+        for norm in [Norm::Luminance, Norm::Max] {
+            for method in [Method::Incremental, Method::Lloyd, Method::Interleaved, Method::MedianCut, Method::VarianceMin] {
+                let p = BuildParams { method, n: 8, m: 2, norm, ..Default::default() };
+                let (context, message) = invalid_input(build(&map, &p, None));
+                assert_eq!(context, "map", "{v} {norm:?} {method:?}");
+                assert!(message.contains("not a finite number") || message.contains("is not finite"), "{v} {norm:?} {method:?}: {message}");
+                assert!(message.contains("NaN or infinite"), "{message}");
+            }
+        }
+        let (context, message) = invalid_input(evaluate(&map, &good, &EvalOptions { normals: 16, ..Default::default() }));
+        assert_eq!(context, "map");
+        assert!(message.contains("is not finite"), "{message}");
+    }
+    // A named map is named.
+    let mut map = unchecked_map_with(f32::NAN);
+    map.source.file = "sky.exr".into();
+    let (context, _) = invalid_input(build(&map, &BuildParams { n: 8, ..Default::default() }, None));
+    assert_eq!(context, "sky.exr");
+}
+
+#[test]
+fn build_and_evaluate_refuse_a_map_whose_size_does_not_fit_its_projection() {
+    let p4 = BuildParams { n: 4, ..Default::default() };
+    let cases = [
+        (EnvMap::new(RgbImage::new(0, 0), Projection::CubeStrip), "zero-sized image (0x0)"),
+        (EnvMap::new(RgbImage::new(0, 0), Projection::LatLong), "zero-sized image (0x0)"),
+        (EnvMap::new(ones(3, 5), Projection::LatLong), "must be 2:1"),
+        (EnvMap::new(ones(8, 8), Projection::HorizontalCross), "must be 4:3"),
+        (EnvMap::new(RgbImage { width: 64, height: 32, data: vec![[1.0; 3]; 10] }, Projection::LatLong), "holds 10 pixels"),
+    ];
+    for (map, expect) in &cases {
+        for method in [Method::Incremental, Method::MedianCut] {
+            let (context, message) = invalid_input(build(map, &BuildParams { method, ..p4.clone() }, None));
+            assert_eq!(context, "map");
+            assert!(message.contains(expect), "{method:?}: expected '{expect}' in '{message}'");
+        }
+        // evaluate refuses it before comparing it with the rule's map.
+        let mut rule = build(&EnvMap::new(ones(64, 32), Projection::LatLong), &p4, None).unwrap().rules;
+        (rule.source.width, rule.source.height, rule.source.projection) = (map.width(), map.height(), map.projection.name().into());
+        let (_, message) = invalid_input(evaluate(map, &rule, &EvalOptions { normals: 4, ..Default::default() }));
+        assert!(message.contains(expect), "evaluate: expected '{expect}' in '{message}'");
+    }
+}
+
+#[test]
+fn render_refuses_a_zero_sized_map() {
+    use envquad::render::{render, RenderSettings, RqmcLighting, RqmcSampling, SceneAccel};
+    use envquad::scene::{Camera, GroundPlane, Scene};
+    use envquad::sphere::Vec3;
+    let empty = EnvMap::new(RgbImage::new(0, 0), Projection::LatLong);
+    let scene = Scene {
+        meshes: vec![],
+        ground: Some(GroundPlane { height: 0.0, albedo: [0.5; 3], size: None }),
+        camera: Camera { position: Vec3::new(0.0, 1.0, 0.0), look_at: Vec3::ZERO, up: Vec3::Z, fov_deg: 60.0 },
+        width: 4,
+        height: 4,
+    };
+    let accel = SceneAccel::build(&scene).unwrap();
+    let (_, message) = invalid_input(RqmcLighting::new(&empty, RqmcSampling::Env, 4, 1).map(|_| ()));
+    assert!(message.contains("zero-sized image (0x0)"), "{message}");
+    let cosine = RqmcLighting::new(&empty, RqmcSampling::Cosine, 4, 1).unwrap();
+    let (context, message) = invalid_input(render(&scene, &accel, &cosine, &empty, &RenderSettings { spp: 1, ..Default::default() }, None));
+    assert_eq!(context, "map");
+    assert!(message.contains("zero-sized image (0x0)"), "{message}");
+}
