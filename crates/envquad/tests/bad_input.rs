@@ -134,3 +134,34 @@ fn render_refuses_a_zero_sized_map() {
     assert_eq!(context, "map");
     assert!(message.contains("zero-sized image (0x0)"), "{message}");
 }
+
+#[test]
+fn try_from_data_refuses_a_pixel_vector_of_the_wrong_length() {
+    let (context, message) = invalid_input(RgbImage::try_from_data(4, 2, vec![[0.0; 3]; 3]));
+    assert_eq!(context, "image");
+    assert!(message.contains("a 4x2 image needs 8 pixels, got 3"), "{message}");
+    let (_, message) = invalid_input(RgbImage::try_from_data(usize::MAX, 2, vec![]));
+    assert!(message.contains("overflow"), "{message}");
+    let img = RgbImage::try_from_data(2, 1, vec![[1.0, 2.0, 3.0], [0.5; 3]]).unwrap();
+    assert_eq!((img.width, img.height, img.get(1, 0)), (2, 1, [0.5; 3]));
+}
+
+#[test]
+fn writers_refuse_an_image_whose_pixels_do_not_fill_it() {
+    // The fields are public, so a struct literal can break the size invariant.
+    let short = RgbImage { width: 4, height: 2, data: vec![[1.0; 3]; 3] };
+    let dir = tempfile::tempdir().unwrap();
+    for ext in ["exr", "hdr", "pfm", "png"] {
+        let path = dir.path().join(format!("short.{ext}"));
+        match envquad::io::write_image(&path, &short) {
+            Err(Error::InvalidArgument(m)) => assert!(m.contains("4x2 image that holds 3 pixels") && m.contains(&format!("short.{ext}")), "{m}"),
+            other => panic!("{ext}: expected InvalidArgument, got {other:?}"),
+        }
+        assert!(!path.exists(), "{ext}: nothing written");
+    }
+    let set = build(&EnvMap::new(ones(8, 4), Projection::LatLong), &BuildParams { n: 2, ..Default::default() }, None).unwrap().rules;
+    match envquad::export::embedded_rule_exr_bytes(&RgbImage { width: 8, height: 4, data: vec![[1.0; 3]; 31] }, Projection::LatLong, &set) {
+        Err(Error::InvalidArgument(m)) => assert!(m.contains("8x4 image that holds 31 pixels"), "{m}"),
+        other => panic!("expected InvalidArgument, got {:?}", other.map(|b| b.len())),
+    }
+}

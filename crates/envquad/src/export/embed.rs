@@ -63,6 +63,9 @@ pub fn embedded_rule_exr_bytes(image: &RgbImage, projection: Projection, set: &R
     if image.width == 0 || image.height == 0 {
         return Err(Error::invalid_argument(format!("cannot embed a rule in a zero-sized image ({}x{})", image.width, image.height)));
     }
+    if image.width.checked_mul(image.height) != Some(image.data.len()) {
+        return Err(Error::invalid_argument(format!("cannot embed a rule in a {}x{} image that holds {} pixels", image.width, image.height, image.data.len())));
+    }
     let json = ascii_json(set);
     let text = Text::new_or_none(&json).expect("ASCII text is valid EXR text");
     let environment_map = match projection {

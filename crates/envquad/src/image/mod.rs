@@ -1,5 +1,7 @@
 //! Plain in-memory images: linear RGB `f32` pixels, row-major, row 0 at the top.
 
+use crate::error::{Error, Result};
+
 /// Rec. 709 / sRGB-primaries relative luminance weights.
 pub const REC709_LUMINANCE: [f64; 3] = [0.2126, 0.7152, 0.0722];
 
@@ -25,10 +27,22 @@ impl RgbImage {
     pub fn new(width: usize, height: usize) -> Self {
         RgbImage { width, height, data: vec![[0.0; 3]; width * height] }
     }
-    /// An image from pixels; `data.len()` must be `width * height`.
+    /// An image from pixels, for code that computed `data` for this size: **panics** unless
+    /// `data.len()` is `width * height`. Pixels from outside envquad (an array, a binding)
+    /// belong in [`RgbImage::try_from_data`].
     pub fn from_data(width: usize, height: usize, data: Vec<[f32; 3]>) -> Self {
         assert_eq!(data.len(), width * height, "RgbImage::from_data: {width}x{height} needs {} pixels", width * height);
         RgbImage { width, height, data }
+    }
+    /// An image from pixels, checked: an [`Error::InvalidInput`] about "image" unless
+    /// `data.len()` is `width * height`. The values are not looked at (an image may hold
+    /// anything; [`crate::envmap::EnvMap::try_new`] checks a map's).
+    pub fn try_from_data(width: usize, height: usize, data: Vec<[f32; 3]>) -> Result<Self> {
+        match width.checked_mul(height) {
+            Some(n) if n == data.len() => Ok(RgbImage { width, height, data }),
+            Some(n) => Err(Error::invalid_input("image", format!("a {width}x{height} image needs {n} pixels, got {}", data.len()))),
+            None => Err(Error::invalid_input("image", format!("{width}x{height} pixels overflow the address space"))),
+        }
     }
     /// Pixel `(x, y)`.
     #[inline]

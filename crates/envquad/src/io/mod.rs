@@ -304,7 +304,8 @@ fn finish(path: &Path, mut image: RgbImage, mut meta: ImageMeta, policy: NonFini
     Ok(LoadedImage { image, meta })
 }
 
-/// Refuses to write an image with no pixels (no format here can hold one that reads back).
+/// Refuses to write an image with no pixels (no format here can hold one that reads back),
+/// or one whose pixel vector is not `width × height` long (the fields are public).
 pub(crate) fn check_writable(path: &Path, image: &RgbImage) -> Result<()> {
     if image.width == 0 || image.height == 0 {
         return Err(Error::invalid_argument(format!(
@@ -314,7 +315,15 @@ pub(crate) fn check_writable(path: &Path, image: &RgbImage) -> Result<()> {
             path.display()
         )));
     }
-    debug_assert_eq!(image.data.len(), image.width * image.height);
+    if image.width.checked_mul(image.height) != Some(image.data.len()) {
+        return Err(Error::invalid_argument(format!(
+            "cannot write a {}x{} image that holds {} pixels to {}",
+            image.width,
+            image.height,
+            image.data.len(),
+            path.display()
+        )));
+    }
     Ok(())
 }
 
