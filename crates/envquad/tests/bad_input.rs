@@ -165,3 +165,31 @@ fn writers_refuse_an_image_whose_pixels_do_not_fill_it() {
         other => panic!("expected InvalidArgument, got {:?}", other.map(|b| b.len())),
     }
 }
+
+#[test]
+fn a_triangle_index_out_of_range_is_an_error_naming_the_triangle() {
+    use envquad::render::SceneAccel;
+    use envquad::scene::{Camera, FramingOptions, MeshInstance, Scene, TriangleMesh};
+    use envquad::sphere::Vec3;
+    let mesh = TriangleMesh { positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z], triangles: vec![[0, 1, 2], [0, 3, 1], [0, 1, 7], [9, 1, 2]] };
+    for smooth_normals in [false, true] {
+        let scene = Scene {
+            meshes: vec![MeshInstance { name: "m.obj".into(), mesh: mesh.clone(), albedo: [0.5; 3], smooth_normals }],
+            ground: None,
+            camera: Camera { position: Vec3::new(0.0, 0.0, 3.0), look_at: Vec3::ZERO, up: Vec3::Y, fov_deg: 40.0 },
+            width: 4,
+            height: 4,
+        };
+        let (context, message) = invalid_input(SceneAccel::build(&scene).map(|_| ()));
+        assert_eq!(context, "m.obj");
+        assert!(message.contains("triangle 2 [0, 1, 7] uses vertex 7, but the mesh has 4 vertices (2 triangles with an index out of range)"), "{message}");
+    }
+    let (context, message) = invalid_input(Scene::framed(mesh.clone(), "m.obj", &FramingOptions::default()));
+    assert_eq!(context, "m.obj");
+    assert!(message.contains("triangle 2"), "{message}");
+    // The queries that cannot fail leave such triangles out.
+    let n = mesh.vertex_normals();
+    assert_eq!(n.len(), 4);
+    assert!((n[2] - Vec3::Z).length() < 1e-12 && (n[3] - Vec3::Y).length() < 1e-12, "{n:?}");
+    assert_eq!(mesh.bounds(), Some((Vec3::ZERO, Vec3::new(1.0, 1.0, 1.0))));
+}

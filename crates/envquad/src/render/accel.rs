@@ -114,7 +114,14 @@ fn v3a(v: Vec3) -> Vec3A {
 
 impl SceneAccel {
     /// Builds the BVH over all meshes of `scene`.
+    ///
+    /// Errors: [`Error::InvalidInput`] naming the mesh when a triangle has a vertex index
+    /// out of range ([`crate::scene::TriangleMesh::check_indices`]) or when none of a mesh's
+    /// triangles can be rendered.
     pub fn build(scene: &Scene) -> Result<SceneAccel> {
+        for inst in &scene.meshes {
+            inst.mesh.check_indices(&inst.name)?;
+        }
         let t0 = std::time::Instant::now();
         let mut positions = Vec::new();
         let mut normals = Vec::new();

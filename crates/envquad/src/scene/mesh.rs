@@ -15,7 +15,8 @@ use std::path::Path;
 pub struct TriangleMesh {
     /// Vertex positions.
     pub positions: Vec<Vec3>,
-    /// Triangles as indices into `positions`, every index in range.
+    /// Triangles as indices into `positions`, every index in range (the file readers check
+    /// it, [`TriangleMesh::check_indices`] checks a mesh made in memory).
     pub triangles: Vec<[u32; 3]>,
 }
 
@@ -25,11 +26,36 @@ impl TriangleMesh {
         self.triangles.len()
     }
 
+    /// Refuses a triangle with a vertex index beyond `positions`: an
+    /// [`Error::InvalidInput`] about `name` naming the first such triangle and index.
+    /// [`crate::render::SceneAccel::build`] and [`crate::scene::Scene::framed`] call it.
+    pub fn check_indices(&self, name: &str) -> Result<()> {
+        let n = self.positions.len();
+        let out_of_range = |t: &[u32; 3]| t.iter().any(|&i| i as usize >= n);
+        let Some((k, t)) = self.triangles.iter().enumerate().find(|(_, t)| out_of_range(t)) else {
+            return Ok(());
+        };
+        let bad = self.triangles.iter().filter(|t| out_of_range(t)).count();
+        // The triangle's largest index is one out of range.
+        let i = t.iter().max().copied().unwrap_or_default();
+        Err(Error::invalid_input(
+            name,
+            format!("triangle {k} {t:?} uses vertex {i}, but the mesh has {n} vertices ({bad} triangle{} with an index out of range)", if bad == 1 { "" } else { "s" }),
+        ))
+    }
+
+    /// The triangles whose indices are all in range (all of them in a checked mesh).
+    fn valid_triangles(&self) -> impl Iterator<Item = &[u32; 3]> {
+        let n = self.positions.len();
+        self.triangles.iter().filter(move |t| t.iter().all(|&i| (i as usize) < n))
+    }
+
     /// The axis-aligned bounding box `(min, max)` of the finite vertices that some
-    /// triangle uses, or `None` when there is none.
+    /// triangle uses, or `None` when there is none. A triangle with an index out of range
+    /// ([`TriangleMesh::check_indices`]) is left out.
     pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
         let mut used = vec![false; self.positions.len()];
-        for t in &self.triangles {
+        for t in self.valid_triangles() {
             for &i in t {
                 used[i as usize] = true;
             }
@@ -52,11 +78,12 @@ impl TriangleMesh {
 
     /// Area-weighted vertex normals (each triangle adds its unnormalised geometric normal
     /// `(b − a) × (c − a)` to its three vertices). Vertices that no usable triangle touches
-    /// get the zero vector. Meaningful for consistently wound meshes only; the renderer
-    /// falls back to the geometric normal where they disagree.
+    /// get the zero vector; a triangle with an index out of range
+    /// ([`TriangleMesh::check_indices`]) is left out. Meaningful for consistently wound
+    /// meshes only; the renderer falls back to the geometric normal where they disagree.
     pub fn vertex_normals(&self) -> Vec<Vec3> {
         let mut n = vec![Vec3::ZERO; self.positions.len()];
-        for t in &self.triangles {
+        for t in self.valid_triangles() {
             let [a, b, c] = t.map(|i| self.positions[i as usize]);
             let g = (b - a).cross(c - a);
             if g.is_finite() {
