@@ -193,3 +193,62 @@ fn a_triangle_index_out_of_range_is_an_error_naming_the_triangle() {
     assert!((n[2] - Vec3::Z).length() < 1e-12 && (n[3] - Vec3::Y).length() < 1e-12, "{n:?}");
     assert_eq!(mesh.bounds(), Some((Vec3::ZERO, Vec3::new(1.0, 1.0, 1.0))));
 }
+
+/// A rule of 4 lights on a constant map.
+fn small_rule() -> envquad::rule::RuleSet {
+    build(&EnvMap::new(ones(64, 32), Projection::LatLong), &BuildParams { n: 4, ..Default::default() }, None).unwrap().rules
+}
+
+#[test]
+fn exports_refuse_a_nan_rotation_and_lights_no_file_could_hold() {
+    use envquad::export::{export, select_lights, ExportOptions, RuleChoice, Target};
+    use envquad::sphere::{UpAxis, Vec3, WorldFromEnv};
+    let set = small_rule();
+    for angle in [f64::NAN, f64::INFINITY] {
+        match WorldFromEnv::try_new(UpAxis::Y, angle) {
+            Err(Error::InvalidArgument(m)) => assert!(m.contains("finite number of degrees"), "{m}"),
+            other => panic!("expected InvalidArgument, got {other:?}"),
+        }
+        match select_lights(&set, RuleChoice::Default, &WorldFromEnv::new(UpAxis::Y, angle)) {
+            Err(Error::InvalidArgument(m)) => assert!(m.contains(&format!("finite number of degrees, got {angle}")), "{m}"),
+            other => panic!("expected InvalidArgument, got {other:?}"),
+        }
+    }
+    assert_eq!(WorldFromEnv::try_new(UpAxis::Z, 30.0).unwrap(), WorldFromEnv::new(UpAxis::Z, 30.0));
+    // Lights a rule file could not hold, in a rule made in memory.
+    type Spoil = fn(&mut envquad::rule::Light);
+    let cases: [(Spoil, &str); 5] = [
+        (|l| l.direction = Vec3::ZERO, "direction [0, 0, 0] is not a non-zero finite vector"),
+        (|l| l.direction = Vec3::new(f64::NAN, 0.0, 1.0), "direction [NaN, 0, 1] is not a non-zero finite vector"),
+        (|l| l.weight_rgb[1] = f64::INFINITY, "is not finite and non-negative"),
+        (|l| l.weight_rgb[2] = -1.0, "is not finite and non-negative"),
+        (|l| l.cone_angle_deg = f64::NAN, "cone angle NaN"),
+    ];
+    for (spoil, expect) in cases {
+        let mut bad = set.clone();
+        spoil(&mut bad.rules[0].lights[2]);
+        let (context, message) = invalid_input(select_lights(&bad, RuleChoice::Default, &WorldFromEnv::default()));
+        assert_eq!(context, "rule");
+        assert!(message.starts_with("rules[0].lights[2]: ") && message.contains(expect), "expected '{expect}' in '{message}'");
+    }
+    let mut inter = build(&EnvMap::new(ones(64, 32), Projection::LatLong), &BuildParams { method: Method::Interleaved, n: 4, m: 2, ..Default::default() }, None).unwrap().rules;
+    inter.composite.as_mut().unwrap().lights[5].direction = Vec3::ZERO;
+    let (_, message) = invalid_input(select_lights(&inter, RuleChoice::Default, &WorldFromEnv::default()));
+    assert!(message.starts_with("composite.lights[5]: direction [0, 0, 0]"), "{message}");
+    assert!(select_lights(&inter, RuleChoice::Separate(1), &WorldFromEnv::default()).is_ok(), "the separate rules are untouched");
+    // A selection made in memory: export refuses it for every target rather than writing NaN.
+    let good = select_lights(&set, RuleChoice::Default, &WorldFromEnv::default()).unwrap();
+    for t in Target::ALL {
+        let text = export(&good, t, &ExportOptions::default()).unwrap();
+        assert!(!text.contains("NaN") && !text.contains("null"), "{t}");
+        let mut bad = good.clone();
+        bad.lights[1].direction = Vec3::new(f64::NAN, f64::NAN, f64::NAN);
+        let (context, message) = invalid_input(export(&bad, t, &ExportOptions::default()));
+        assert_eq!(context, "selection");
+        assert!(message.contains("light 1 (rule 0, light 1): direction [NaN, NaN, NaN]"), "{t}: {message}");
+        let mut bad = good.clone();
+        bad.total_rgb[0] = f64::NAN;
+        let (_, message) = invalid_input(export(&bad, t, &ExportOptions::default()));
+        assert!(message.contains("total [NaN,"), "{t}: {message}");
+    }
+}

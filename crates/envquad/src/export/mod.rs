@@ -249,12 +249,18 @@ impl Selection {
 /// Lights whose weight is 0 in every channel are left out ([`Selection::left_out_zero`]
 /// counts them); the others keep their rule and index.
 ///
-/// Errors: [`Error::InvalidArgument`] for a separate rule index out of range, or a rule set
-/// with no lights.
+/// Errors: [`Error::InvalidArgument`] for a separate rule index out of range, a rule set
+/// with no lights, or a non-finite rotation; [`Error::InvalidInput`] about "rule" for a
+/// chosen light that a rule file could not hold (a direction that is zero or not finite, a
+/// weight, solid angle or cone angle that is negative or not finite — possible in a
+/// [`RuleSet`] made in memory), naming it by its JSON path (`rules[j].lights[i]`).
 pub fn select_lights(set: &RuleSet, choice: RuleChoice, world_from_rule: &WorldFromEnv) -> Result<Selection> {
     let m = set.rules.len();
     if m == 0 || set.rules[0].lights.is_empty() {
         return Err(Error::invalid_argument("the rule set has no lights"));
+    }
+    if !world_from_rule.rotate_deg.is_finite() {
+        return Err(Error::invalid_argument(format!("the lights' rotation must be a finite number of degrees, got {}", world_from_rule.rotate_deg)));
     }
     let n = set.rules[0].lights.len();
     let (lights, choice_text): (Vec<(usize, usize, &crate::rule::Light)>, String) = match choice {
@@ -270,6 +276,13 @@ pub fn select_lights(set: &RuleSet, choice: RuleChoice, world_from_rule: &WorldF
             _ => (set.rules[0].lights.iter().enumerate().map(|(i, l)| (0, i, l)).collect(), "rule 0".into()),
         },
     };
+    let composite = matches!(choice, RuleChoice::Default) && set.composite.is_some() && m > 1;
+    for &(rule, index, l) in &lights {
+        if let Some(why) = light_problem(l.direction, l.weight_rgb, l.solid_angle_sr, l.cone_angle_deg) {
+            let at = if composite { format!("composite.lights[{}]", rule * n + index) } else { format!("rules[{rule}].lights[{index}]") };
+            return Err(Error::invalid_input("rule", format!("{at}: {why}, which no export can write")));
+        }
+    }
     let chosen = lights.len();
     let lights: Vec<_> = lights.into_iter().filter(|(_, _, l)| !l.weighs_nothing()).collect();
     let left_out_zero = chosen - lights.len();
@@ -302,6 +315,24 @@ pub fn select_lights(set: &RuleSet, choice: RuleChoice, world_from_rule: &WorldF
         rotation,
         left_out_zero,
     })
+}
+
+/// Why a light with these values cannot be written (every number goes into the output, which
+/// must stay valid JSON, XML, Python, pbrt and USD), or `None`.
+fn light_problem(direction: Vec3, weight_rgb: [f64; 3], solid_angle_sr: f64, cone_angle_deg: f64) -> Option<String> {
+    let [x, y, z] = direction.to_array();
+    let [r, g, b] = weight_rgb;
+    if direction.try_normalized().is_none() {
+        Some(format!("direction [{x}, {y}, {z}] is not a non-zero finite vector"))
+    } else if !weight_rgb.iter().all(|w| w.is_finite() && *w >= 0.0) {
+        Some(format!("weight [{r}, {g}, {b}] is not finite and non-negative"))
+    } else if !(solid_angle_sr.is_finite() && solid_angle_sr >= 0.0) {
+        Some(format!("solid angle {solid_angle_sr} is not a non-negative number"))
+    } else if !(cone_angle_deg.is_finite() && cone_angle_deg >= 0.0) {
+        Some(format!("cone angle {cone_angle_deg} is not a non-negative number"))
+    } else {
+        None
+    }
 }
 
 /// Settings that some targets use.
@@ -350,10 +381,25 @@ impl ExportOptions {
 }
 
 /// The text of `selection` as a `target` file.
+///
+/// Errors: [`Error::InvalidArgument`] for bad options or no lights; [`Error::InvalidInput`]
+/// about "selection" when a light or the total holds a number the output cannot (NaN,
+/// infinite, a zero direction, a negative weight: possible in a [`Selection`] made in memory,
+/// never in one from [`select_lights`]).
 pub fn export(selection: &Selection, target: Target, opts: &ExportOptions) -> Result<String> {
     opts.validate()?;
     if selection.lights.is_empty() {
         return Err(Error::invalid_argument("nothing to export: no lights selected"));
+    }
+    for (k, l) in selection.lights.iter().enumerate() {
+        if let Some(why) = light_problem(l.direction, l.weight_rgb, l.solid_angle_sr, l.cone_angle_deg) {
+            return Err(Error::invalid_input("selection", format!("light {k} (rule {}, light {}): {why}", l.rule, l.index)));
+        }
+    }
+    for (what, t) in [("total", selection.total_rgb), ("the lights' total weight", selection.total_weight_rgb())] {
+        if !t.iter().all(|v| v.is_finite()) {
+            return Err(Error::invalid_input("selection", format!("{what} [{}, {}, {}] is not finite", t[0], t[1], t[2])));
+        }
     }
     Ok(match target {
         Target::Mitsuba => mitsuba::xml(selection, opts),

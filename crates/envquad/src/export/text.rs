@@ -3,7 +3,8 @@
 
 /// `x` in the shortest form that parses back to the same `f64` (Rust's `{:?}`: `1.0`,
 /// `0.25`, `1e-7`), valid in JSON, XML attributes, Python, pbrt and USD. Non-finite values
-/// never reach the exporters (rule files are validated on read); `-0.0` is written as `0.0`.
+/// never reach the exporters (rule files are validated on read, and [`super::select_lights`]
+/// and [`super::export`] refuse them in memory); `-0.0` is written as `0.0`.
 pub fn num(x: f64) -> String {
     debug_assert!(x.is_finite(), "non-finite value {x} in an export");
     if x == 0.0 {

@@ -2,6 +2,7 @@
 //! an optional Z-up → Y-up change followed by a rotation about +Y.
 
 use super::Vec3;
+use crate::error::{Error, Result};
 
 /// Which axis is "up" in an input map's own frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -57,10 +58,21 @@ impl WorldFromEnv {
     /// modulo 360° (exactly) before its sine and cosine are taken, so that 370° and 10° (or
     /// −350°) give the same rotation bit for bit, and a huge angle such as 1e308° one of
     /// [0°, 360°) rather than the cosine of an angle whose radians have lost every digit below
-    /// a full turn. `rotate_deg` keeps the angle as given; callers refuse non-finite angles.
+    /// a full turn. `rotate_deg` keeps the angle as given.
+    ///
+    /// Unchecked: a NaN or infinite angle gives a rotation that turns every direction into
+    /// NaN. For an angle from outside envquad use [`WorldFromEnv::try_new`]; [`crate::envmap::load`]
+    /// and [`crate::export::select_lights`] refuse such a rotation.
     pub fn new(up: UpAxis, rotate_deg: f64) -> Self {
         let r = rotate_deg.rem_euclid(360.0).to_radians();
         WorldFromEnv { up, rotate_deg, cos: r.cos(), sin: r.sin() }
+    }
+    /// [`WorldFromEnv::new`], refusing a non-finite angle with an [`Error::InvalidArgument`].
+    pub fn try_new(up: UpAxis, rotate_deg: f64) -> Result<Self> {
+        if !rotate_deg.is_finite() {
+            return Err(Error::invalid_argument(format!("the rotation must be a finite number of degrees, got {rotate_deg}")));
+        }
+        Ok(WorldFromEnv::new(up, rotate_deg))
     }
     /// True for the identity (up y, a rotation by a multiple of 360°).
     pub fn is_identity(&self) -> bool {
