@@ -325,3 +325,26 @@ fn zeroed_nonfinite_pixels_are_recorded_in_the_rule_source() {
     assert_eq!(envquad::rule::read_rule_file(&old).unwrap().source.zeroed_nonfinite_pixels, 0);
     ok(&envquad(&["eval", s(&clean), s(&old)]));
 }
+
+/// A peer's rule whose rectangles are not rectangles of their grid (x0 > x1 panicked `show
+/// --cells`) is refused where any rule file is read, naming the file and the rectangle.
+#[test]
+fn a_rule_file_with_a_bad_rectangle_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = write_map(dir.path(), "a.pfm", 64, 32, (16, 10), false);
+    let rule = build(dir.path(), &map, "mc.json", &["-n", "4", "--method", "median-cut"]);
+    let png = dir.path().join("cells.png");
+    ok(&envquad(&["show", s(&map), s(&rule), "--cells", "-o", s(&png)]));
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&rule).unwrap()).unwrap();
+    let (x0, x1) = (v["method"]["regions_px"]["rects"][0][0].clone(), v["method"]["regions_px"]["rects"][0][2].clone());
+    (v["method"]["regions_px"]["rects"][0][0], v["method"]["regions_px"]["rects"][0][2]) = (x1, x0);
+    let bad = dir.path().join("bad.json");
+    std::fs::write(&bad, v.to_string()).unwrap();
+    let out = dir.path().join("x.png");
+    let o = envquad(&["show", s(&map), s(&bad), "--cells", "-o", s(&out)]);
+    assert_one_line_error(&o, 3, &["bad.json", "method.regions_px.rects[0]", "is not a rectangle [x0, y0, x1, y1] of the 64x32 grid"]);
+    assert!(!out.exists());
+    // Every reader of rule files refuses it, not just show.
+    assert_one_line_error(&envquad(&["eval", s(&map), s(&bad)]), 3, &["bad.json", "method.regions_px.rects[0]"]);
+    assert_one_line_error(&envquad(&["export", s(&bad), "--to", "csv", "-o", s(&dir.path().join("l.csv"))]), 3, &["bad.json", "method.regions_px.rects[0]"]);
+}

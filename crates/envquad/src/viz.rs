@@ -60,7 +60,9 @@ pub fn latlong_preview(map: &EnvMap, width: usize) -> RgbImage {
 
 /// For a rule of the region-splitting peers, which records its lat-long rectangles as
 /// `method.regions_px = {width, height, rects: [[x0, y0, x1, y1], …]}` (one per light, see
-/// `docs/FORMAT.md`): `(width, height, label of each pixel)`.
+/// `docs/FORMAT.md`): `(width, height, label of each pixel)`. `None` when there are none or
+/// they are not rectangles of their grid (the rule reader refuses such a file; a [`RuleSet`]
+/// made in memory may hold anything): the overlay then draws Voronoi cells.
 fn region_labels(set: &RuleSet) -> Option<(usize, usize, Vec<u32>)> {
     let r = set.method.get("regions_px")?;
     let w = r.get("width")?.as_u64()? as usize;
@@ -73,8 +75,11 @@ fn region_labels(set: &RuleSet) -> Option<(usize, usize, Vec<u32>)> {
     for (k, rect) in rects.iter().enumerate() {
         let c: Vec<usize> = rect.as_array()?.iter().map(|v| v.as_u64().map(|x| x as usize)).collect::<Option<_>>()?;
         let [x0, y0, x1, y1] = c[..] else { return None };
-        for y in y0.min(h)..y1.min(h) {
-            labels[y * w + x0.min(w)..y * w + x1.min(w)].fill(k as u32);
+        if !(x0 <= x1 && x1 <= w && y0 <= y1 && y1 <= h) {
+            return None;
+        }
+        for y in y0..y1 {
+            labels[y * w + x0..y * w + x1].fill(k as u32);
         }
     }
     Some((w, h, labels))

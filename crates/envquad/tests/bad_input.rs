@@ -252,3 +252,26 @@ fn exports_refuse_a_nan_rotation_and_lights_no_file_could_hold() {
         assert!(message.contains("total [NaN,"), "{t}: {message}");
     }
 }
+
+#[test]
+fn the_overlay_draws_voronoi_cells_for_rectangles_that_do_not_fit_their_grid() {
+    use envquad::viz::{rule_overlay, OverlayOptions};
+    // How many pixels of two overlays differ (a pixel dump would be unreadable).
+    let differ = |a: &(usize, usize, Vec<[u8; 3]>), b: &(usize, usize, Vec<[u8; 3]>)| {
+        assert_eq!((a.0, a.1, a.2.len()), (b.0, b.1, b.2.len()));
+        a.2.iter().zip(&b.2).filter(|(p, q)| p != q).count()
+    };
+    let map = EnvMap::new(ones(64, 32), Projection::LatLong);
+    let mut set = build(&map, &BuildParams { method: Method::MedianCut, n: 3, ..Default::default() }, None).unwrap().rules;
+    let opts = OverlayOptions { width: 64, cells: true, ..Default::default() };
+    let with_rects = rule_overlay(&map, &set, &opts);
+    set.method.remove("regions_px");
+    let voronoi = rule_overlay(&map, &set, &opts);
+    assert!(differ(&with_rects, &voronoi) > 0, "the rectangles' borders are not the Voronoi cells'");
+    // A rule made in memory (the reader refuses such files): x0 > x1, a rectangle past the
+    // grid's edge. No panic; the Voronoi cells are drawn.
+    for bad in [[40, 0, 10, 32], [0, 0, 65, 32], [0, 30, 64, 33]] {
+        set.method.insert("regions_px".into(), serde_json::json!({"width": 64, "height": 32, "rects": [bad, [0, 0, 32, 32], [32, 0, 64, 32]]}));
+        assert_eq!(differ(&rule_overlay(&map, &set, &opts), &voronoi), 0, "{bad:?}");
+    }
+}

@@ -116,6 +116,7 @@ pub fn rule_from_json(text: &str) -> std::result::Result<RuleSet, String> {
         }
     };
     check_method_counts(&method, n, rules.len())?;
+    check_regions(&method, n)?;
     for (j, r) in rules.iter().enumerate() {
         check_sum(r, total_rgb, &format!("rules[{j}]"))?;
     }
@@ -156,6 +157,34 @@ fn check_method_counts(method: &Map<String, Value>, n: usize, m: usize) -> std::
         if let Some(v) = method.get(key) {
             if v.as_u64() != Some(actual as u64) {
                 return Err(format!("method.{key}: {v}, but the file has {actual} {what}"));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `method.regions_px`, where present (the peers' rectangles, FORMAT.md): a positive `width`
+/// and `height` of at most [`crate::io::MAX_PIXELS`] pixels and one rectangle per light, each
+/// `[x0, y0, x1, y1]` non-empty inside that grid (`x0 < x1 ≤ width`, `y0 < y1 ≤ height`).
+fn check_regions(method: &Map<String, Value>, n: usize) -> std::result::Result<(), String> {
+    let Some(r) = method.get("regions_px") else { return Ok(()) };
+    let dim = |k: &str| r.get(k).and_then(Value::as_u64).filter(|&v| v > 0).ok_or(format!("method.regions_px.{k}: missing or not a positive integer"));
+    let (w, h) = (dim("width")?, dim("height")?);
+    if w.checked_mul(h).is_none_or(|p| p > crate::io::MAX_PIXELS) {
+        return Err(format!("method.regions_px: a {w}x{h} grid exceeds the limit of {} pixels", crate::io::MAX_PIXELS));
+    }
+    let rects = r.get("rects").and_then(Value::as_array).ok_or("method.regions_px.rects: missing or not an array")?;
+    if rects.len() != n {
+        return Err(format!("method.regions_px.rects: {} rectangles, but the file has {n} lights per rule (one rectangle each)", rects.len()));
+    }
+    for (k, rect) in rects.iter().enumerate() {
+        let c: Option<Vec<u64>> = rect.as_array().and_then(|a| a.iter().map(Value::as_u64).collect());
+        match c.as_deref() {
+            Some(&[x0, y0, x1, y1]) if x0 < x1 && x1 <= w && y0 < y1 && y1 <= h => {}
+            _ => {
+                return Err(format!(
+                    "method.regions_px.rects[{k}]: {rect} is not a rectangle [x0, y0, x1, y1] of the {w}x{h} grid (x0 < x1 ≤ {w}, y0 < y1 ≤ {h})"
+                ))
             }
         }
     }
@@ -307,6 +336,15 @@ mod tests {
             (Box::new(|v: &mut Value| { v["total"] = json!([0.0, 0.0, 0.0]); }), "in channel R (but 'total' is 0 there"),
             (Box::new(|v: &mut Value| { v["rules"][0]["lights"][0]["weight"] = json!([1e308, 0.5, 0.25]); v["rules"][0]["lights"][1]["weight"] = json!([1e308, 1.0, 0.5]); }), "rules[0]: Σ weight [inf, 1.5, 0.75] is not finite"),
             (Box::new(|v: &mut Value| { v["total"] = json!([-3.0, 1.5, 0.75]); }), "total: negative"),
+            (Box::new(|v: &mut Value| { v["method"]["regions_px"] = json!({"width": 8, "height": 4, "rects": [[5, 0, 2, 4], [0, 0, 8, 4]]}); }), "method.regions_px.rects[0]: [5,0,2,4] is not a rectangle [x0, y0, x1, y1] of the 8x4 grid"),
+            (Box::new(|v: &mut Value| { v["method"]["regions_px"] = json!({"width": 8, "height": 4, "rects": [[0, 0, 8, 4], [0, 2, 9, 4]]}); }), "method.regions_px.rects[1]: [0,2,9,4] is not a rectangle"),
+            (Box::new(|v: &mut Value| { v["method"]["regions_px"] = json!({"width": 8, "height": 4, "rects": [[0, 0, 8, 4], [0, 4, 8, 4]]}); }), "method.regions_px.rects[1]: [0,4,8,4]"),
+            (Box::new(|v: &mut Value| { v["method"]["regions_px"] = json!({"width": 8, "height": 4, "rects": [[0, 0, 8, 4], [0, -1, 8, 4]]}); }), "method.regions_px.rects[1]: [0,-1,8,4]"),
+            (Box::new(|v: &mut Value| { v["method"]["regions_px"] = json!({"width": 8, "height": 4, "rects": [[0, 0, 8, 4], [0, 0, 8]]}); }), "method.regions_px.rects[1]: [0,0,8]"),
+            (Box::new(|v: &mut Value| { v["method"]["regions_px"] = json!({"width": 8, "height": 4, "rects": [[0, 0, 8, 4]]}); }), "method.regions_px.rects: 1 rectangles, but the file has 2 lights per rule"),
+            (Box::new(|v: &mut Value| { v["method"]["regions_px"] = json!({"width": 0, "height": 4, "rects": []}); }), "method.regions_px.width: missing or not a positive integer"),
+            (Box::new(|v: &mut Value| { v["method"]["regions_px"] = json!({"width": 1u64 << 20, "height": 1u64 << 20, "rects": []}); }), "exceeds the limit"),
+            (Box::new(|v: &mut Value| { v["method"]["regions_px"] = json!({"width": 8, "height": 4}); }), "method.regions_px.rects: missing"),
         ];
         for (mutate, expect) in cases {
             let mut v = good.clone();
@@ -315,6 +353,10 @@ mod tests {
             assert!(err.contains(expect), "expected '{expect}' in '{err}'");
         }
         assert!(rule_from_json("{").unwrap_err().contains("not valid JSON"));
+        // Rectangles that tile their grid pass.
+        let mut v = good.clone();
+        v["method"]["regions_px"] = json!({"width": 8, "height": 4, "rects": [[0, 0, 3, 4], [3, 0, 8, 4]]});
+        assert!(rule_from_json(&v.to_string()).is_ok());
     }
 
     #[test]
