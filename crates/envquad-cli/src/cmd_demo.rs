@@ -148,12 +148,12 @@ pub fn run(a: DemoArgs) -> Result<()> {
     }
     // The sixth panel: both rule pictures, stacked.
     let (pw, ph) = (width, width / 2);
-    let mut rules_px = resize(&single_px, ow, oh, pw, ph.min(height / 2));
+    let mut rules_px = resize(&single_px, ow, oh, pw, ph.min(height / 2))?;
     let h2 = ph.min(height / 2);
-    rules_px.extend(resize(&inter_px, ow, oh, pw, h2));
+    rules_px.extend(resize(&inter_px, ow, oh, pw, h2)?);
     rules_px.resize(width * height, [40, 40, 40]);
     panels.push(Panel { width, height, pixels: rules_px, label: format!("rules: single N = {n} (top),\ninterleaved {m} x {n} (bottom)") });
-    let fig = compose(&panels, 3);
+    let fig = compose(&panels, 3)?;
     envquad::io::write_png_rgb8(&path("figure6.png"), fig.width, fig.height, &fig.pixels)?;
 
     md.push_str(&format!(

@@ -34,9 +34,11 @@ pub const PALETTE: [[u8; 3]; 16] = [
     [210, 245, 60], [250, 190, 212], [0, 128, 128], [220, 190, 255], [170, 110, 40], [255, 250, 200], [128, 0, 0], [170, 255, 195],
 ];
 
-/// The map in the canonical lat-long frame at `width × width/2`, each output pixel the mean
-/// of a 3×3 grid of nearest-pixel look-ups.
+/// The map in the canonical lat-long frame at `width × width/2` (at least 1×1), each output
+/// pixel the mean of a 3×3 grid of nearest-pixel look-ups. Panics on a zero-sized map, as
+/// [`EnvMap::radiance`].
 pub fn latlong_preview(map: &EnvMap, width: usize) -> RgbImage {
+    let width = width.max(1);
     let height = (width / 2).max(1);
     let mut img = RgbImage::new(width, height);
     img.data.par_chunks_mut(width).enumerate().for_each(|(y, row)| {

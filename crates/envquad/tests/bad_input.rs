@@ -275,3 +275,28 @@ fn the_overlay_draws_voronoi_cells_for_rectangles_that_do_not_fit_their_grid() {
         assert_eq!(differ(&rule_overlay(&map, &set, &opts), &voronoi), 0, "{bad:?}");
     }
 }
+
+#[test]
+fn figure_helpers_refuse_pixels_that_do_not_fill_their_size() {
+    use envquad::render::figure::{compose, resize, Panel};
+    let argument = |r: envquad::Result<_>| match r {
+        Err(Error::InvalidArgument(m)) => m,
+        Err(e) => panic!("expected InvalidArgument, got {e:?}"),
+        Ok(_) => panic!("expected InvalidArgument, got Ok"),
+    };
+    let m = argument(resize(&[], 0, 0, 1, 1).map(|_| ()));
+    assert!(m.contains("cannot resize a 0x0 image to 1x1: it has no pixels"), "{m}");
+    let m = argument(resize(&[[1, 2, 3]; 5], 2, 3, 1, 1).map(|_| ()));
+    assert!(m.contains("2x3 image that holds 5 pixels"), "{m}");
+    assert!(resize(&[], 0, 0, 0, 4).unwrap().is_empty());
+    assert_eq!(resize(&[[0, 0, 0], [200, 100, 50]], 2, 1, 1, 1).unwrap(), vec![[100, 50, 25]]);
+    let good = Panel { width: 4, height: 4, pixels: vec![[9; 3]; 16], label: "ok".into() };
+    let short = Panel { width: 4, height: 4, pixels: vec![], label: "x".into() };
+    let m = argument(compose(&[good.clone(), short], 2).map(|_| ()));
+    assert!(m.contains("figure panel 1 (\"x\") is 4x4 but holds 0 pixels"), "{m}");
+    let f = compose(&[good], 1).unwrap();
+    assert_eq!(f.pixels.iter().filter(|p| **p == [9; 3]).count(), 16);
+    // A preview of width 0 is one pixel, not a panic.
+    let preview = envquad::viz::latlong_preview(&EnvMap::new(ones(8, 4), Projection::LatLong), 0);
+    assert_eq!((preview.width, preview.height, preview.data), (1, 1, vec![[1.0; 3]]));
+}

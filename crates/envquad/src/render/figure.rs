@@ -1,6 +1,8 @@
 //! Comparison figures: 8-bit panels laid out in a grid, each with a text label above it,
 //! drawn with the public-domain 8×8 bitmap font of the `font8x8` crate.
 
+use crate::error::{Error, Result};
+
 /// An 8-bit sRGB picture with a caption.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Panel {
@@ -99,7 +101,13 @@ fn wrap(label: &str, max_chars: usize) -> String {
 /// panel with the caption above it, white text on a dark grey background. Captions are drawn
 /// at [`LABEL_SCALE`] when every line fits the panel width, else at half that, wrapped at
 /// spaces to the panel width (`envquad demo --quick`'s panels are 160 pixels wide).
-pub fn compose(panels: &[Panel], columns: usize) -> Figure {
+///
+/// Errors: [`Error::InvalidArgument`] naming the panel when its `pixels` are not
+/// `width × height` (the fields are public).
+pub fn compose(panels: &[Panel], columns: usize) -> Result<Figure> {
+    if let Some((k, p)) = panels.iter().enumerate().find(|(_, p)| p.width.checked_mul(p.height) != Some(p.pixels.len())) {
+        return Err(Error::invalid_argument(format!("figure panel {k} ({:?}) is {}x{} but holds {} pixels", p.label, p.width, p.height, p.pixels.len())));
+    }
     let columns = columns.clamp(1, panels.len().max(1));
     let text_w = panels.iter().map(|p| p.width).max().unwrap_or(1);
     let cell_w = text_w + PAD;
@@ -120,12 +128,23 @@ pub fn compose(panels: &[Panel], columns: usize) -> Figure {
             pixels[dst..dst + p.width].copy_from_slice(&p.pixels[y * p.width..(y + 1) * p.width]);
         }
     }
-    Figure { width, height, pixels }
+    Ok(Figure { width, height, pixels })
 }
 
-/// Box-filtered downscale (or nearest-pixel upscale) of 8-bit pixels to `w × h`.
-pub fn resize(pixels: &[[u8; 3]], width: usize, height: usize, w: usize, h: usize) -> Vec<[u8; 3]> {
-    let mut out = vec![[0u8; 3]; w * h];
+/// Box-filtered downscale (or nearest-pixel upscale) of the `width × height` 8-bit `pixels`
+/// to `w × h` (an empty result when either is 0).
+///
+/// Errors: [`Error::InvalidArgument`] when `pixels` are not `width × height`, or when that is
+/// an empty image and `w × h` is not (there is nothing to scale up).
+pub fn resize(pixels: &[[u8; 3]], width: usize, height: usize, w: usize, h: usize) -> Result<Vec<[u8; 3]>> {
+    if width.checked_mul(height) != Some(pixels.len()) {
+        return Err(Error::invalid_argument(format!("cannot resize a {width}x{height} image that holds {} pixels", pixels.len())));
+    }
+    let n_out = w.checked_mul(h).ok_or_else(|| Error::invalid_argument(format!("cannot resize an image to {w}x{h} pixels")))?;
+    if pixels.is_empty() && n_out > 0 {
+        return Err(Error::invalid_argument(format!("cannot resize a {width}x{height} image to {w}x{h}: it has no pixels")));
+    }
+    let mut out = vec![[0u8; 3]; n_out];
     for y in 0..h {
         let (y0, y1) = (y * height / h, ((y + 1) * height / h).max(y * height / h + 1).min(height));
         for x in 0..w {
@@ -142,7 +161,7 @@ pub fn resize(pixels: &[[u8; 3]], width: usize, height: usize, w: usize, h: usiz
             out[y * w + x] = acc.map(|v| ((v + n / 2) / n) as u8);
         }
     }
-    out
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -156,10 +175,10 @@ mod tests {
         let lit = px.iter().filter(|p| p[0] == 255).count();
         assert!(lit > 8 && lit < 64, "{lit}");
         let p = Panel { width: 4, height: 3, pixels: vec![[9, 9, 9]; 12], label: "x".into() };
-        let f = compose(&[p.clone(), p.clone(), p], 2);
+        let f = compose(&[p.clone(), p.clone(), p], 2).unwrap();
         assert_eq!(f.pixels.len(), f.width * f.height);
         assert_eq!(f.pixels.iter().filter(|q| **q == [9, 9, 9]).count(), 36);
-        let r = resize(&[[0, 0, 0], [200, 200, 200]], 2, 1, 1, 1);
+        let r = resize(&[[0, 0, 0], [200, 200, 200]], 2, 1, 1, 1).unwrap();
         assert_eq!(r, vec![[100, 100, 100]]);
     }
 
@@ -171,7 +190,7 @@ mod tests {
         // Two 40-pixel panels with long captions: scale 1, wrapped, and no caption pixel in the
         // other cell's columns.
         let p = |label: &str| Panel { width: 40, height: 2, pixels: vec![[9, 9, 9]; 80], label: label.into() };
-        let f = compose(&[p("aaaaaaaaaaaa bbbb"), p("cccccccccccc")], 2);
+        let f = compose(&[p("aaaaaaaaaaaa bbbb"), p("cccccccccccc")], 2).unwrap();
         let cell_w = 40 + PAD;
         for y in 0..f.height {
             for x in 0..f.width {
@@ -182,7 +201,7 @@ mod tests {
             }
         }
         // A caption that fits keeps the large scale: a wide panel's figure is as before.
-        let wide = compose(&[Panel { width: 200, height: 2, pixels: vec![[9, 9, 9]; 400], label: "short".into() }], 1);
+        let wide = compose(&[Panel { width: 200, height: 2, pixels: vec![[9, 9, 9]; 400], label: "short".into() }], 1).unwrap();
         assert_eq!(wide.height, 2 + label_height(1, LABEL_SCALE) + 2 * PAD);
     }
 }
