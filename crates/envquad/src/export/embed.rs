@@ -14,7 +14,7 @@
 use crate::envmap::Projection;
 use crate::error::{Error, Result};
 use crate::image::RgbImage;
-use crate::rule::{read_rule_file, rule_from_json, rule_to_json, RuleSet};
+use crate::rule::{read_rule_file, rule_to_json, RuleSet};
 use ::exr::meta::attribute::{AttributeValue, EnvironmentMap, Text};
 use ::exr::meta::MetaData;
 use ::exr::prelude::{Blocks, Compression, Encoding, Image, Layer, LayerAttributes, LineOrder, SpecificChannels, WritableImage};
@@ -125,7 +125,7 @@ pub fn read_embedded_rule_bytes(bytes: &[u8], name: &Path) -> Result<Option<Rule
             None => continue,
             Some(AttributeValue::Text(t)) => {
                 let json: String = t.as_slice().iter().map(|&b| b as char).collect();
-                return rule_from_json(&json).map(Some).map_err(|m| Error::format(name, format!("embedded rule ('{EMBED_ATTRIBUTE}' attribute): {m}")));
+                return crate::rule::parse_rule_document(&json).map(Some).map_err(|m| Error::format(name, format!("embedded rule ('{EMBED_ATTRIBUTE}' attribute): {m}")));
             }
             Some(other) => {
                 return Err(Error::format(name, format!("the '{EMBED_ATTRIBUTE}' attribute is not a string (found {other:?})")));

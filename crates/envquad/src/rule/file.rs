@@ -67,11 +67,21 @@ pub const SUM_REL_TOLERANCE: f64 = 1e-9;
 pub fn read_rule_file(path: &Path) -> Result<RuleSet> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     let text = String::from_utf8(bytes).map_err(|_| Error::format(path, "not a rule file (JSON): the file is binary, not UTF-8 text"))?;
-    rule_from_json(&text).map_err(|m| Error::format(path, m))
+    rule_from_json(&text, path)
 }
 
-/// Parses and validates a rule document; the error is a one-line description.
-pub fn rule_from_json(text: &str) -> std::result::Result<RuleSet, String> {
+/// Parses and validates a rule document already in memory, as [`read_rule_file`] does a
+/// file's; `name` (a file name, or a description such as "rule") is what the errors name.
+///
+/// Errors: [`Error::Format`] about `name`, saying in one line what is wrong and where
+/// (the JSON path, e.g. `rules[0].lights[3]: negative weight …`).
+pub fn rule_from_json(text: &str, name: &Path) -> Result<RuleSet> {
+    parse_rule_document(text).map_err(|m| Error::format(name, m))
+}
+
+/// [`rule_from_json`]'s work, with the problem as a bare message (the embedded-rule reader
+/// adds where the rule came from).
+pub(crate) fn parse_rule_document(text: &str) -> std::result::Result<RuleSet, String> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let doc: Value = serde_json::from_str(text).map_err(|e| format!("not valid JSON, so not a rule file: {e}"))?;
     let obj = doc.as_object().ok_or("not a JSON object")?;
@@ -280,8 +290,13 @@ mod tests {
     #[test]
     fn round_trip() {
         let s = sample();
-        let back = rule_from_json(&rule_to_json(&s)).unwrap();
+        let back = rule_from_json(&rule_to_json(&s), Path::new("r.json")).unwrap();
         assert_eq!(back, s);
+        // The public reader's errors are typed and name what they were given.
+        match rule_from_json("{\"format\": 3}", Path::new("in/memory.json")) {
+            Err(Error::Format { path, message }) => assert_eq!((path.as_path(), message.as_str()), (Path::new("in/memory.json"), "missing field 'format'")),
+            other => panic!("expected a Format error, got {other:?}"),
+        }
     }
 
     #[test]
@@ -302,7 +317,7 @@ mod tests {
         s.method.insert("n".into(), json!(lights.len()));
         s.rules = vec![Rule { lights }];
         s.total_rgb = s.rules[0].total_rgb();
-        let back = rule_from_json(&rule_to_json(&s)).unwrap();
+        let back = parse_rule_document(&rule_to_json(&s)).unwrap();
         for (a, b) in back.rules[0].lights.iter().zip(&s.rules[0].lights) {
             assert_eq!(a.direction.to_array().map(f64::to_bits), b.direction.to_array().map(f64::to_bits));
             assert_eq!(a.weight_rgb.map(f64::to_bits), b.weight_rgb.map(f64::to_bits));
@@ -311,7 +326,7 @@ mod tests {
         // A direction off unit length by more than rounding is still normalized.
         let mut v: Value = serde_json::from_str(&rule_to_json(&sample())).unwrap();
         v["rules"][0]["lights"][0]["direction"] = json!([0.0, 1.00005, 0.0]);
-        let back = rule_from_json(&v.to_string()).unwrap();
+        let back = parse_rule_document(&v.to_string()).unwrap();
         assert_eq!(back.rules[0].lights[0].direction, Vec3::Y);
     }
 
@@ -349,14 +364,14 @@ mod tests {
         for (mutate, expect) in cases {
             let mut v = good.clone();
             mutate(&mut v);
-            let err = rule_from_json(&v.to_string()).unwrap_err();
+            let err = parse_rule_document(&v.to_string()).unwrap_err();
             assert!(err.contains(expect), "expected '{expect}' in '{err}'");
         }
-        assert!(rule_from_json("{").unwrap_err().contains("not valid JSON"));
+        assert!(parse_rule_document("{").unwrap_err().contains("not valid JSON"));
         // Rectangles that tile their grid pass.
         let mut v = good.clone();
         v["method"]["regions_px"] = json!({"width": 8, "height": 4, "rects": [[0, 0, 3, 4], [3, 0, 8, 4]]});
-        assert!(rule_from_json(&v.to_string()).is_ok());
+        assert!(parse_rule_document(&v.to_string()).is_ok());
     }
 
     #[test]
@@ -364,18 +379,18 @@ mod tests {
         let mut v: Value = serde_json::from_str(&rule_to_json(&sample())).unwrap();
         // 3e-10 relative: rounding of a long sum, accepted; 3e-9: refused.
         v["total"] = json!([3.0 * (1.0 + 3e-10), 1.5, 0.75]);
-        assert_eq!(rule_from_json(&v.to_string()).unwrap().total_rgb[0], 3.0 * (1.0 + 3e-10));
+        assert_eq!(parse_rule_document(&v.to_string()).unwrap().total_rgb[0], 3.0 * (1.0 + 3e-10));
         v["total"] = json!([3.0 * (1.0 + 3e-9), 1.5, 0.75]);
-        assert!(rule_from_json(&v.to_string()).unwrap_err().contains("relative error 3.0e-9"));
+        assert!(parse_rule_document(&v.to_string()).unwrap_err().contains("relative error 3.0e-9"));
         // A black channel: total 0, every weight 0.
         let mut black = sample();
         for l in &mut black.rules[0].lights {
             l.weight_rgb[2] = 0.0;
         }
         black.total_rgb[2] = 0.0;
-        assert_eq!(rule_from_json(&rule_to_json(&black)).unwrap(), black);
+        assert_eq!(parse_rule_document(&rule_to_json(&black)).unwrap(), black);
         let with_bom = format!("\u{feff}{}", rule_to_json(&sample()));
-        assert_eq!(rule_from_json(&with_bom).unwrap(), sample());
+        assert_eq!(parse_rule_document(&with_bom).unwrap(), sample());
     }
 
     #[test]
