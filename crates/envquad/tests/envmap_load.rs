@@ -108,7 +108,7 @@ fn zero_sized_and_missing_files_are_errors() {
     let e = load(&dir.path().join("none.hdr"), &LoadOptions::default()).unwrap_err();
     assert!(matches!(e, Error::Io { .. }), "{e:?}");
     // And the size check itself, for callers building maps in memory.
-    assert!(Projection::LatLong.check_size(0, 0).unwrap_err().contains("zero-sized"));
+    assert_eq!(Projection::LatLong.check_size(0, 0, "map").unwrap_err().to_string(), "map: zero-sized image (0x0)");
 }
 
 #[test]

@@ -26,7 +26,7 @@ fn points_in_pixel(x: usize, y: usize) -> [(f64, f64); 5] {
 fn solid_angles_sum_to_four_pi() {
     for p in Projection::ALL {
         for (w, h) in sizes(p) {
-            p.check_size(w, h).unwrap_or_else(|e| panic!("{p:?} {w}x{h}: {e}"));
+            p.check_size(w, h, "test").unwrap_or_else(|e| panic!("{p:?} {w}x{h}: {e}"));
             let t = SolidAngleTable::new(p, w, h);
             let total = t.total_sr();
             let rel = (total - FULL_SPHERE_SR).abs() / FULL_SPHERE_SR;

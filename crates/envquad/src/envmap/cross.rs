@@ -54,7 +54,7 @@ mod tests {
     fn check_continuous(p: Projection, layout: &CubeLayout) {
         let sof = 64usize;
         let (w, h) = (layout.cols * sof, layout.rows * sof);
-        p.check_size(w, h).unwrap();
+        p.check_size(w, h, "cross").unwrap();
         let eps = 1e-6;
         let mut shared_edges = 0;
         for row in 0..layout.rows {

@@ -80,7 +80,9 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<EnvMap> {
     let (w, h) = (image.width, image.height);
     let projection = match opts.projection {
         Some(p) => {
-            p.check_size(w, h).map_err(|m| Error::invalid_input(&name, format!("cannot read it as --projection {}: {m}", p.name())))?;
+            if let Some(m) = p.size_problem(w, h) {
+                return Err(Error::invalid_input(&name, format!("cannot read it as --projection {}: {m}", p.name())));
+            }
             if face_set && p != Projection::CubeStrip {
                 return Err(Error::invalid_input(&name, format!("six cube-face files make a cube map, not --projection {}", p.name())));
             }
@@ -109,14 +111,18 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<EnvMap> {
                     ))
                 }
                 (Some(p), _) => {
-                    p.check_size(w, h).map_err(|m| Error::invalid_input(&name, format!("its {EXR_PROJECTION_ATTRIBUTE} attribute says {}, but {m}", p.name())))?;
+                    if let Some(m) = p.size_problem(w, h) {
+                        return Err(Error::invalid_input(&name, format!("its {EXR_PROJECTION_ATTRIBUTE} attribute says {}, but {m}", p.name())));
+                    }
                     p
                 }
                 (None, Some(p)) => {
-                    p.check_size(w, h).map_err(|m| Error::invalid_input(&name, format!("its envmap attribute says {}, but {m}", p.name())))?;
+                    if let Some(m) = p.size_problem(w, h) {
+                        return Err(Error::invalid_input(&name, format!("its envmap attribute says {}, but {m}", p.name())));
+                    }
                     p
                 }
-                (None, None) => detect_by_aspect(w, h).map_err(|m| Error::invalid_input(&name, m))?,
+                (None, None) => detect_by_aspect(w, h, &name)?,
             }
         }
     };
@@ -153,13 +159,19 @@ pub fn write_map(path: &Path, map: &EnvMap) -> Result<()> {
     write_exr_envmap(path, &map.image, envmap, Some(map.projection.name()))
 }
 
-/// The projection an image's aspect ratio implies, or why none does.
-pub fn detect_by_aspect(width: usize, height: usize) -> std::result::Result<Projection, String> {
+/// The projection an image's aspect ratio implies: lat-long, cube strip or a cross. A
+/// square image (angular or mirror ball), a zero-sized one and any other shape are an
+/// [`Error::InvalidInput`] about `context` (the image's name) saying what to pass.
+pub fn detect_by_aspect(width: usize, height: usize, context: &str) -> Result<Projection> {
+    aspect_projection(width, height).map_err(|m| Error::invalid_input(context, m))
+}
+
+fn aspect_projection(width: usize, height: usize) -> std::result::Result<Projection, String> {
     if width == 0 || height == 0 {
         return Err(format!("zero-sized image ({width}x{height})"));
     }
     for p in [Projection::LatLong, Projection::CubeStrip, Projection::HorizontalCross, Projection::VerticalCross] {
-        if p.check_size(width, height).is_ok() {
+        if p.size_problem(width, height).is_none() {
             return Ok(p);
         }
     }
@@ -244,15 +256,16 @@ mod tests {
 
     #[test]
     fn aspect_detection() {
-        assert_eq!(detect_by_aspect(1024, 512), Ok(Projection::LatLong));
-        assert_eq!(detect_by_aspect(256, 1536), Ok(Projection::CubeStrip));
-        assert_eq!(detect_by_aspect(1024, 768), Ok(Projection::HorizontalCross));
-        assert_eq!(detect_by_aspect(768, 1024), Ok(Projection::VerticalCross));
-        let e = detect_by_aspect(512, 512).unwrap_err();
-        assert!(e.contains("--projection angular or --projection mirrorball"), "{e}");
-        let e = detect_by_aspect(1000, 700).unwrap_err();
+        let detect = |w, h| detect_by_aspect(w, h, "sky.hdr");
+        assert_eq!(detect(1024, 512).unwrap(), Projection::LatLong);
+        assert_eq!(detect(256, 1536).unwrap(), Projection::CubeStrip);
+        assert_eq!(detect(1024, 768).unwrap(), Projection::HorizontalCross);
+        assert_eq!(detect(768, 1024).unwrap(), Projection::VerticalCross);
+        let e = detect(512, 512).unwrap_err().to_string();
+        assert!(e.starts_with("sky.hdr: square image") && e.contains("--projection angular or --projection mirrorball"), "{e}");
+        let e = detect(1000, 700).unwrap_err().to_string();
         assert!(e.contains("1000x700"), "{e}");
-        assert!(detect_by_aspect(0, 0).unwrap_err().contains("zero-sized"));
-        assert!(detect_by_aspect(7, 5).unwrap_err().contains("7x5"));
+        assert!(matches!(detect(0, 0), Err(Error::InvalidInput { ref context, ref message }) if context == "sky.hdr" && message.contains("zero-sized")));
+        assert!(detect(7, 5).unwrap_err().to_string().contains("7x5"));
     }
 }

@@ -213,7 +213,9 @@ impl EnvMap {
 /// Why `image` cannot carry `projection`: a size that does not fit it, or a pixel vector of
 /// another length than `width × height`.
 fn check_shape(image: &RgbImage, projection: Projection) -> std::result::Result<(), String> {
-    projection.check_size(image.width, image.height)?;
+    if let Some(m) = projection.size_problem(image.width, image.height) {
+        return Err(m);
+    }
     if image.width.checked_mul(image.height) != Some(image.data.len()) {
         return Err(format!("the image is {}x{} but holds {} pixels", image.width, image.height, image.data.len()));
     }

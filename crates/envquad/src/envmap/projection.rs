@@ -77,31 +77,41 @@ impl Projection {
             .ok_or_else(|| Error::invalid_argument(format!("unknown projection '{s}' (expected one of {})", Projection::names())))
     }
 
-    /// Checks that a `width × height` image can carry this projection
-    /// (2:1 for lat-long, 1:6 for the cube strip, ...).
-    pub fn check_size(self, width: usize, height: usize) -> std::result::Result<(), String> {
-        if width == 0 || height == 0 {
-            return Err(format!("zero-sized image ({width}x{height})"));
+    /// Checks that a `width × height` image can carry this projection (2:1 for lat-long,
+    /// 1:6 for the cube strip, ...; never a zero-sized one): an [`Error::InvalidInput`] about
+    /// `context` (the image's name) saying which shape it needs.
+    pub fn check_size(self, width: usize, height: usize, context: &str) -> Result<()> {
+        match self.size_problem(width, height) {
+            None => Ok(()),
+            Some(m) => Err(Error::invalid_input(context, m)),
         }
+    }
+
+    /// Why a `width × height` image cannot carry this projection, or `None` when it can
+    /// ([`Projection::check_size`]'s message, for callers that say more around it).
+    pub(crate) fn size_problem(self, width: usize, height: usize) -> Option<String> {
+        if width == 0 || height == 0 {
+            return Some(format!("zero-sized image ({width}x{height})"));
+        }
+        // Divisions rather than products, so that no size overflows.
         let ok = match self {
-            Projection::LatLong => width == 2 * height,
-            Projection::CubeStrip => height == 6 * width,
-            Projection::HorizontalCross => width % 4 == 0 && 3 * width == 4 * height,
-            Projection::VerticalCross => height % 4 == 0 && 4 * width == 3 * height,
+            Projection::LatLong => width % 2 == 0 && height == width / 2,
+            Projection::CubeStrip => height % 6 == 0 && width == height / 6,
+            Projection::HorizontalCross => width % 4 == 0 && height == width / 4 * 3,
+            Projection::VerticalCross => height % 4 == 0 && width == height / 4 * 3,
             Projection::Angular | Projection::MirrorBall => width == height,
         };
         if ok {
-            Ok(())
-        } else {
-            let want = match self {
-                Projection::LatLong => "2:1",
-                Projection::CubeStrip => "1:6",
-                Projection::HorizontalCross => "4:3 with square faces",
-                Projection::VerticalCross => "3:4 with square faces",
-                Projection::Angular | Projection::MirrorBall => "1:1",
-            };
-            Err(format!("a {} map must be {want}, this image is {width}x{height}", self.name()))
+            return None;
         }
+        let want = match self {
+            Projection::LatLong => "2:1",
+            Projection::CubeStrip => "1:6",
+            Projection::HorizontalCross => "4:3 with square faces",
+            Projection::VerticalCross => "3:4 with square faces",
+            Projection::Angular | Projection::MirrorBall => "1:1",
+        };
+        Some(format!("a {} map must be {want}, this image is {width}x{height}", self.name()))
     }
 
     /// The unit direction (map frame) through continuous pixel coordinates `(px, py)`,
@@ -229,7 +239,9 @@ impl Projection {
             Projection::VerticalCross => 4 * width / 3,
             Projection::Angular | Projection::MirrorBall => width,
         };
-        self.check_size(width, h).map_err(|m| Error::invalid_argument(format!("width {width} does not fit the {} projection: {m}", self.name())))?;
+        if let Some(m) = self.size_problem(width, h) {
+            return Err(Error::invalid_argument(format!("width {width} does not fit the {} projection: {m}", self.name())));
+        }
         Ok(h)
     }
 }

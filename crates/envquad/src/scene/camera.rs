@@ -29,25 +29,39 @@ pub struct CameraRays {
 
 impl Camera {
     /// Checks the camera: finite values, `position ≠ look_at`, `up` not parallel to the view
-    /// direction, `0 < fov_deg < 180`. The message says which value is wrong.
-    pub fn validate(&self) -> std::result::Result<(), String> {
+    /// direction, `0 < fov_deg < 180`. An [`Error::InvalidInput`] about "camera" saying which
+    /// value is wrong.
+    pub fn validate(&self) -> Result<()> {
+        match self.problem() {
+            None => Ok(()),
+            Some(m) => Err(Error::invalid_input("camera", m)),
+        }
+    }
+
+    /// What [`Camera::validate`] finds wrong, as a bare message (the scene file's reader names
+    /// the file instead), or `None`.
+    pub(crate) fn problem(&self) -> Option<String> {
         if !(self.position.is_finite() && self.look_at.is_finite() && self.up.is_finite()) {
-            return Err("camera position, look_at and up must be finite".into());
+            return Some("camera position, look_at and up must be finite".into());
         }
         if !(self.fov_deg > 0.0 && self.fov_deg < 180.0) {
-            return Err(format!("camera fov_deg must be in (0, 180), got {}", self.fov_deg));
+            return Some(format!("camera fov_deg must be in (0, 180), got {}", self.fov_deg));
         }
-        let f = (self.look_at - self.position).try_normalized().ok_or("camera position and look_at are the same point")?;
-        let u = self.up.try_normalized().ok_or("camera up must not be the zero vector")?;
+        let Some(f) = (self.look_at - self.position).try_normalized() else {
+            return Some("camera position and look_at are the same point".into());
+        };
+        let Some(u) = self.up.try_normalized() else {
+            return Some("camera up must not be the zero vector".into());
+        };
         if f.cross(u).length() < 1e-6 {
-            return Err("camera up is parallel to the view direction (position → look_at)".into());
+            return Some("camera up is parallel to the view direction (position → look_at)".into());
         }
-        Ok(())
+        None
     }
 
     /// Prepares ray generation for a `width × height` image; errors as [`Camera::validate`].
     pub fn rays(&self, width: usize, height: usize) -> Result<CameraRays> {
-        self.validate().map_err(|m| Error::invalid_input("camera", m))?;
+        self.validate()?;
         let forward = (self.look_at - self.position).normalized();
         let right = forward.cross(self.up).normalized();
         let up = right.cross(forward);
@@ -88,8 +102,9 @@ mod tests {
         let right = r.direction(200.0, 50.0);
         assert!(right.x > 0.0 && (right.x / -right.z - 2.0).abs() < 1e-12, "{right:?}");
         let bad = Camera { fov_deg: 180.0, ..cam };
-        assert!(bad.validate().unwrap_err().contains("fov_deg"));
+        assert_eq!(bad.validate().unwrap_err().to_string(), "camera: camera fov_deg must be in (0, 180), got 180");
         let bad = Camera { up: Vec3::Z, ..cam };
-        assert!(bad.validate().unwrap_err().contains("parallel"));
+        assert!(matches!(bad.validate(), Err(Error::InvalidInput { ref message, .. }) if message.contains("parallel")));
+        assert!(bad.rays(4, 4).unwrap_err().to_string().contains("parallel"));
     }
 }

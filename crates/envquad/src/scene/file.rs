@@ -229,7 +229,9 @@ impl SceneDescription {
             up: Vec3::from_array(raw.camera.up.unwrap_or([0.0, 1.0, 0.0])),
             fov_deg: raw.camera.fov_deg.unwrap_or(40.0),
         };
-        camera.validate().map_err(bad)?;
+        if let Some(m) = camera.problem() {
+            return Err(bad(m));
+        }
         let mut meshes = Vec::new();
         for (i, m) in raw.meshes.iter().enumerate() {
             let what = |k: &str| format!("mesh {} ({}): {k}", i + 1, m.path);
