@@ -160,8 +160,8 @@ fn writers_refuse_an_image_whose_pixels_do_not_fill_it() {
         assert!(!path.exists(), "{ext}: nothing written");
     }
     let set = build(&EnvMap::new(ones(8, 4), Projection::LatLong), &BuildParams { n: 2, ..Default::default() }, None).unwrap().rules;
-    match envquad::export::embedded_rule_exr_bytes(&RgbImage { width: 8, height: 4, data: vec![[1.0; 3]; 31] }, Projection::LatLong, &set) {
-        Err(Error::InvalidArgument(m)) => assert!(m.contains("8x4 image that holds 31 pixels"), "{m}"),
+    match envquad::export::embedded_rule_exr_bytes(&RgbImage { width: 8, height: 4, data: vec![[1.0; 3]; 31] }, Projection::LatLong, &set, std::path::Path::new("e.exr")) {
+        Err(Error::InvalidArgument(m)) => assert!(m.contains("8x4 image that holds 31 pixels for e.exr"), "{m}"),
         other => panic!("expected InvalidArgument, got {:?}", other.map(|b| b.len())),
     }
 }

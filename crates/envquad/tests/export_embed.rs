@@ -48,10 +48,10 @@ fn embedded_rule_round_trips_and_pixels_are_exact() {
 #[test]
 fn cube_maps_get_the_cube_envmap_attribute_and_others_none() {
     let set = rule(4, 24);
-    let bytes = embedded_rule_exr_bytes(&image(4, 24), Projection::CubeStrip, &set).unwrap();
+    let bytes = embedded_rule_exr_bytes(&image(4, 24), Projection::CubeStrip, &set, Path::new("e.exr")).unwrap();
     let meta = envquad::io::read_image_bytes(&bytes, Path::new("c.exr"), &ReadOptions::default()).unwrap().meta;
     assert_eq!(meta.exr_envmap, Some(ExrEnvmap::Cube));
-    let bytes = embedded_rule_exr_bytes(&image(8, 8), Projection::Angular, &rule(8, 8)).unwrap();
+    let bytes = embedded_rule_exr_bytes(&image(8, 8), Projection::Angular, &rule(8, 8), Path::new("e.exr")).unwrap();
     let meta = envquad::io::read_image_bytes(&bytes, Path::new("a.exr"), &ReadOptions::default()).unwrap().meta;
     assert_eq!(meta.exr_envmap, None);
     assert!(read_embedded_rule_bytes(&bytes, Path::new("a.exr")).unwrap().is_some());
@@ -79,7 +79,7 @@ fn files_without_a_rule_give_none_and_rule_files_still_read() {
 #[test]
 fn a_broken_embedded_rule_or_header_is_a_format_error_naming_the_file() {
     let set = rule(16, 8);
-    let mut bytes = embedded_rule_exr_bytes(&image(16, 8), Projection::LatLong, &set).unwrap();
+    let mut bytes = embedded_rule_exr_bytes(&image(16, 8), Projection::LatLong, &set, Path::new("e.exr")).unwrap();
     // Corrupt the JSON inside the attribute without changing its length.
     let at = bytes.windows(8).position(|w| w == b"\"format\"").expect("JSON in the header");
     bytes[at + 1] = b'F';
@@ -115,9 +115,9 @@ fn the_same_map_and_rule_give_the_same_bytes() {
     // map's iteration order, which differs between maps: 2 orders, so 12 tries all agreeing by
     // chance has odds of 1 in 2 048.
     let (img, set) = (image(8, 8), rule(8, 8));
-    let first = embedded_rule_exr_bytes(&img, Projection::Angular, &set).unwrap();
+    let first = embedded_rule_exr_bytes(&img, Projection::Angular, &set, Path::new("e.exr")).unwrap();
     for _ in 0..11 {
-        assert!(embedded_rule_exr_bytes(&img, Projection::Angular, &set).unwrap() == first, "the bytes changed");
+        assert!(embedded_rule_exr_bytes(&img, Projection::Angular, &set, Path::new("e.exr")).unwrap() == first, "the bytes changed");
     }
     let meta = envquad::io::read_image_bytes(&first, Path::new("a.exr"), &ReadOptions::default()).unwrap().meta;
     assert_eq!(meta.exr_projection.as_deref(), Some("angular"), "the projection attribute is still read");

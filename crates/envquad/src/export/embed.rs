@@ -58,13 +58,25 @@ pub fn check_rule_fits_map(set: &RuleSet, width: usize, height: usize, context: 
     Ok(())
 }
 
-/// The bytes of a float RGB OpenEXR file of `image` carrying `set` as [`EMBED_ATTRIBUTE`].
-pub fn embedded_rule_exr_bytes(image: &RgbImage, projection: Projection, set: &RuleSet) -> Result<Vec<u8>> {
+/// The bytes of a float RGB OpenEXR file of `image` carrying `set` as [`EMBED_ATTRIBUTE`];
+/// `name` is the file they are for, used in error messages (as [`read_embedded_rule_bytes`]
+/// takes one).
+///
+/// Errors: [`Error::InvalidArgument`] for a zero-sized image or one whose pixels do not fill
+/// it; [`Error::Io`] naming `name` when the OpenEXR encoder fails (as [`crate::io::write_exr`]
+/// reports it).
+pub fn embedded_rule_exr_bytes(image: &RgbImage, projection: Projection, set: &RuleSet, name: &Path) -> Result<Vec<u8>> {
     if image.width == 0 || image.height == 0 {
-        return Err(Error::invalid_argument(format!("cannot embed a rule in a zero-sized image ({}x{})", image.width, image.height)));
+        return Err(Error::invalid_argument(format!("cannot embed a rule in a zero-sized image ({}x{}) for {}", image.width, image.height, name.display())));
     }
     if image.width.checked_mul(image.height) != Some(image.data.len()) {
-        return Err(Error::invalid_argument(format!("cannot embed a rule in a {}x{} image that holds {} pixels", image.width, image.height, image.data.len())));
+        return Err(Error::invalid_argument(format!(
+            "cannot embed a rule in a {}x{} image that holds {} pixels for {}",
+            image.width,
+            image.height,
+            image.data.len(),
+            name.display()
+        )));
     }
     let json = ascii_json(set);
     let text = Text::new_or_none(&json).expect("ASCII text is valid EXR text");
@@ -91,13 +103,13 @@ pub fn embedded_rule_exr_bytes(image: &RgbImage, projection: Projection, set: &R
     image
         .write()
         .to_buffered(&mut out)
-        .map_err(|e| Error::invalid_argument(format!("OpenEXR encoding failed: {e:?}")))?;
+        .map_err(|e| Error::io(name, std::io::Error::other(format!("OpenEXR encoding failed: {e:?}"))))?;
     Ok(out.into_inner())
 }
 
 /// Writes `image` with `set` embedded to `path` (atomically: a temporary file, then a rename).
 pub fn embed_rule(path: &Path, image: &RgbImage, projection: Projection, set: &RuleSet) -> Result<()> {
-    let bytes = embedded_rule_exr_bytes(image, projection, set)?;
+    let bytes = embedded_rule_exr_bytes(image, projection, set, path)?;
     crate::io::write_atomically(path, |w| w.write_all(&bytes))
 }
 
