@@ -22,6 +22,17 @@
 //!
 //! Conventions (README "Conventions"): right-handed, +Y up, a rule's direction points from
 //! the scene toward the light, weights are RGB in the map's units × sr.
+//!
+//! Errors: every fallible function returns [`Result`] with [`Error`], which names the file
+//! or the data and the problem; bad input is an error, never a panic or NaN in an output.
+//! Data made in memory goes through the checked constructors, which refuse what the file
+//! readers refuse: [`image::RgbImage::try_from_data`], [`envmap::EnvMap::try_new`] (size,
+//! NaN/Inf and negative pixels), [`sphere::WorldFromEnv::try_new`],
+//! [`scene::TriangleMesh::check_indices`]. The unchecked forms (`from_data`, `EnvMap::new`,
+//! `WorldFromEnv::new`, struct literals) are for data known to be good; the builder, the
+//! evaluation, the renderer and the exporters still refuse what would make them panic or
+//! write NaN (a size that does not fit the projection, a non-finite total, a zero
+//! direction).
 #![warn(missing_docs)]
 
 pub mod build;

@@ -22,7 +22,7 @@
 //! use envquad::sphere::Vec3;
 //!
 //! // A white furnace: constant radiance 1 over an open plane of albedo 0.5.
-//! let map = EnvMap::new(RgbImage::from_data(8, 4, vec![[1.0; 3]; 32]), Projection::LatLong);
+//! let map = EnvMap::try_new(RgbImage::try_from_data(8, 4, vec![[1.0; 3]; 32])?, Projection::LatLong, "map")?;
 //! let scene = Scene {
 //!     meshes: vec![],
 //!     ground: Some(GroundPlane { height: 0.0, albedo: [0.5; 3], size: None }),
