@@ -34,9 +34,11 @@ pub const PALETTE: [[u8; 3]; 16] = [
     [210, 245, 60], [250, 190, 212], [0, 128, 128], [220, 190, 255], [170, 110, 40], [255, 250, 200], [128, 0, 0], [170, 255, 195],
 ];
 
-/// The map in the canonical lat-long frame at `width × width/2`, each output pixel the mean
-/// of a 3×3 grid of nearest-pixel look-ups.
+/// The map in the canonical lat-long frame at `width × width/2` (at least 1×1), each output
+/// pixel the mean of a 3×3 grid of nearest-pixel look-ups. Panics on a zero-sized map, as
+/// [`EnvMap::radiance`].
 pub fn latlong_preview(map: &EnvMap, width: usize) -> RgbImage {
+    let width = width.max(1);
     let height = (width / 2).max(1);
     let mut img = RgbImage::new(width, height);
     img.data.par_chunks_mut(width).enumerate().for_each(|(y, row)| {
@@ -60,7 +62,9 @@ pub fn latlong_preview(map: &EnvMap, width: usize) -> RgbImage {
 
 /// For a rule of the region-splitting peers, which records its lat-long rectangles as
 /// `method.regions_px = {width, height, rects: [[x0, y0, x1, y1], …]}` (one per light, see
-/// `docs/FORMAT.md`): `(width, height, label of each pixel)`.
+/// `docs/FORMAT.md`): `(width, height, label of each pixel)`. `None` when there are none or
+/// they are not rectangles of their grid (the rule reader refuses such a file; a [`RuleSet`]
+/// made in memory may hold anything): the overlay then draws Voronoi cells.
 fn region_labels(set: &RuleSet) -> Option<(usize, usize, Vec<u32>)> {
     let r = set.method.get("regions_px")?;
     let w = r.get("width")?.as_u64()? as usize;
@@ -73,8 +77,11 @@ fn region_labels(set: &RuleSet) -> Option<(usize, usize, Vec<u32>)> {
     for (k, rect) in rects.iter().enumerate() {
         let c: Vec<usize> = rect.as_array()?.iter().map(|v| v.as_u64().map(|x| x as usize)).collect::<Option<_>>()?;
         let [x0, y0, x1, y1] = c[..] else { return None };
-        for y in y0.min(h)..y1.min(h) {
-            labels[y * w + x0.min(w)..y * w + x1.min(w)].fill(k as u32);
+        if !(x0 <= x1 && x1 <= w && y0 <= y1 && y1 <= h) {
+            return None;
+        }
+        for y in y0..y1 {
+            labels[y * w + x0..y * w + x1].fill(k as u32);
         }
     }
     Some((w, h, labels))

@@ -67,11 +67,21 @@ pub const SUM_REL_TOLERANCE: f64 = 1e-9;
 pub fn read_rule_file(path: &Path) -> Result<RuleSet> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     let text = String::from_utf8(bytes).map_err(|_| Error::format(path, "not a rule file (JSON): the file is binary, not UTF-8 text"))?;
-    rule_from_json(&text).map_err(|m| Error::format(path, m))
+    rule_from_json(&text, path)
 }
 
-/// Parses and validates a rule document; the error is a one-line description.
-pub fn rule_from_json(text: &str) -> std::result::Result<RuleSet, String> {
+/// Parses and validates a rule document already in memory, as [`read_rule_file`] does a
+/// file's; `name` (a file name, or a description such as "rule") is what the errors name.
+///
+/// Errors: [`Error::Format`] about `name`, saying in one line what is wrong and where
+/// (the JSON path, e.g. `rules[0].lights[3]: negative weight …`).
+pub fn rule_from_json(text: &str, name: &Path) -> Result<RuleSet> {
+    parse_rule_document(text).map_err(|m| Error::format(name, m))
+}
+
+/// [`rule_from_json`]'s work, with the problem as a bare message (the embedded-rule reader
+/// adds where the rule came from).
+pub(crate) fn parse_rule_document(text: &str) -> std::result::Result<RuleSet, String> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let doc: Value = serde_json::from_str(text).map_err(|e| format!("not valid JSON, so not a rule file: {e}"))?;
     let obj = doc.as_object().ok_or("not a JSON object")?;
@@ -116,6 +126,7 @@ pub fn rule_from_json(text: &str) -> std::result::Result<RuleSet, String> {
         }
     };
     check_method_counts(&method, n, rules.len())?;
+    check_regions(&method, n)?;
     for (j, r) in rules.iter().enumerate() {
         check_sum(r, total_rgb, &format!("rules[{j}]"))?;
     }
@@ -156,6 +167,34 @@ fn check_method_counts(method: &Map<String, Value>, n: usize, m: usize) -> std::
         if let Some(v) = method.get(key) {
             if v.as_u64() != Some(actual as u64) {
                 return Err(format!("method.{key}: {v}, but the file has {actual} {what}"));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `method.regions_px`, where present (the peers' rectangles, FORMAT.md): a positive `width`
+/// and `height` of at most [`crate::io::MAX_PIXELS`] pixels and one rectangle per light, each
+/// `[x0, y0, x1, y1]` non-empty inside that grid (`x0 < x1 ≤ width`, `y0 < y1 ≤ height`).
+fn check_regions(method: &Map<String, Value>, n: usize) -> std::result::Result<(), String> {
+    let Some(r) = method.get("regions_px") else { return Ok(()) };
+    let dim = |k: &str| r.get(k).and_then(Value::as_u64).filter(|&v| v > 0).ok_or(format!("method.regions_px.{k}: missing or not a positive integer"));
+    let (w, h) = (dim("width")?, dim("height")?);
+    if w.checked_mul(h).is_none_or(|p| p > crate::io::MAX_PIXELS) {
+        return Err(format!("method.regions_px: a {w}x{h} grid exceeds the limit of {} pixels", crate::io::MAX_PIXELS));
+    }
+    let rects = r.get("rects").and_then(Value::as_array).ok_or("method.regions_px.rects: missing or not an array")?;
+    if rects.len() != n {
+        return Err(format!("method.regions_px.rects: {} rectangles, but the file has {n} lights per rule (one rectangle each)", rects.len()));
+    }
+    for (k, rect) in rects.iter().enumerate() {
+        let c: Option<Vec<u64>> = rect.as_array().and_then(|a| a.iter().map(Value::as_u64).collect());
+        match c.as_deref() {
+            Some(&[x0, y0, x1, y1]) if x0 < x1 && x1 <= w && y0 < y1 && y1 <= h => {}
+            _ => {
+                return Err(format!(
+                    "method.regions_px.rects[{k}]: {rect} is not a rectangle [x0, y0, x1, y1] of the {w}x{h} grid (x0 < x1 ≤ {w}, y0 < y1 ≤ {h})"
+                ))
             }
         }
     }
@@ -251,8 +290,13 @@ mod tests {
     #[test]
     fn round_trip() {
         let s = sample();
-        let back = rule_from_json(&rule_to_json(&s)).unwrap();
+        let back = rule_from_json(&rule_to_json(&s), Path::new("r.json")).unwrap();
         assert_eq!(back, s);
+        // The public reader's errors are typed and name what they were given.
+        match rule_from_json("{\"format\": 3}", Path::new("in/memory.json")) {
+            Err(Error::Format { path, message }) => assert_eq!((path.as_path(), message.as_str()), (Path::new("in/memory.json"), "missing field 'format'")),
+            other => panic!("expected a Format error, got {other:?}"),
+        }
     }
 
     #[test]
@@ -273,7 +317,7 @@ mod tests {
         s.method.insert("n".into(), json!(lights.len()));
         s.rules = vec![Rule { lights }];
         s.total_rgb = s.rules[0].total_rgb();
-        let back = rule_from_json(&rule_to_json(&s)).unwrap();
+        let back = parse_rule_document(&rule_to_json(&s)).unwrap();
         for (a, b) in back.rules[0].lights.iter().zip(&s.rules[0].lights) {
             assert_eq!(a.direction.to_array().map(f64::to_bits), b.direction.to_array().map(f64::to_bits));
             assert_eq!(a.weight_rgb.map(f64::to_bits), b.weight_rgb.map(f64::to_bits));
@@ -282,7 +326,7 @@ mod tests {
         // A direction off unit length by more than rounding is still normalized.
         let mut v: Value = serde_json::from_str(&rule_to_json(&sample())).unwrap();
         v["rules"][0]["lights"][0]["direction"] = json!([0.0, 1.00005, 0.0]);
-        let back = rule_from_json(&v.to_string()).unwrap();
+        let back = parse_rule_document(&v.to_string()).unwrap();
         assert_eq!(back.rules[0].lights[0].direction, Vec3::Y);
     }
 
@@ -307,14 +351,27 @@ mod tests {
             (Box::new(|v: &mut Value| { v["total"] = json!([0.0, 0.0, 0.0]); }), "in channel R (but 'total' is 0 there"),
             (Box::new(|v: &mut Value| { v["rules"][0]["lights"][0]["weight"] = json!([1e308, 0.5, 0.25]); v["rules"][0]["lights"][1]["weight"] = json!([1e308, 1.0, 0.5]); }), "rules[0]: Σ weight [inf, 1.5, 0.75] is not finite"),
             (Box::new(|v: &mut Value| { v["total"] = json!([-3.0, 1.5, 0.75]); }), "total: negative"),
+            (Box::new(|v: &mut Value| { v["method"]["regions_px"] = json!({"width": 8, "height": 4, "rects": [[5, 0, 2, 4], [0, 0, 8, 4]]}); }), "method.regions_px.rects[0]: [5,0,2,4] is not a rectangle [x0, y0, x1, y1] of the 8x4 grid"),
+            (Box::new(|v: &mut Value| { v["method"]["regions_px"] = json!({"width": 8, "height": 4, "rects": [[0, 0, 8, 4], [0, 2, 9, 4]]}); }), "method.regions_px.rects[1]: [0,2,9,4] is not a rectangle"),
+            (Box::new(|v: &mut Value| { v["method"]["regions_px"] = json!({"width": 8, "height": 4, "rects": [[0, 0, 8, 4], [0, 4, 8, 4]]}); }), "method.regions_px.rects[1]: [0,4,8,4]"),
+            (Box::new(|v: &mut Value| { v["method"]["regions_px"] = json!({"width": 8, "height": 4, "rects": [[0, 0, 8, 4], [0, -1, 8, 4]]}); }), "method.regions_px.rects[1]: [0,-1,8,4]"),
+            (Box::new(|v: &mut Value| { v["method"]["regions_px"] = json!({"width": 8, "height": 4, "rects": [[0, 0, 8, 4], [0, 0, 8]]}); }), "method.regions_px.rects[1]: [0,0,8]"),
+            (Box::new(|v: &mut Value| { v["method"]["regions_px"] = json!({"width": 8, "height": 4, "rects": [[0, 0, 8, 4]]}); }), "method.regions_px.rects: 1 rectangles, but the file has 2 lights per rule"),
+            (Box::new(|v: &mut Value| { v["method"]["regions_px"] = json!({"width": 0, "height": 4, "rects": []}); }), "method.regions_px.width: missing or not a positive integer"),
+            (Box::new(|v: &mut Value| { v["method"]["regions_px"] = json!({"width": 1u64 << 20, "height": 1u64 << 20, "rects": []}); }), "exceeds the limit"),
+            (Box::new(|v: &mut Value| { v["method"]["regions_px"] = json!({"width": 8, "height": 4}); }), "method.regions_px.rects: missing"),
         ];
         for (mutate, expect) in cases {
             let mut v = good.clone();
             mutate(&mut v);
-            let err = rule_from_json(&v.to_string()).unwrap_err();
+            let err = parse_rule_document(&v.to_string()).unwrap_err();
             assert!(err.contains(expect), "expected '{expect}' in '{err}'");
         }
-        assert!(rule_from_json("{").unwrap_err().contains("not valid JSON"));
+        assert!(parse_rule_document("{").unwrap_err().contains("not valid JSON"));
+        // Rectangles that tile their grid pass.
+        let mut v = good.clone();
+        v["method"]["regions_px"] = json!({"width": 8, "height": 4, "rects": [[0, 0, 3, 4], [3, 0, 8, 4]]});
+        assert!(parse_rule_document(&v.to_string()).is_ok());
     }
 
     #[test]
@@ -322,18 +379,18 @@ mod tests {
         let mut v: Value = serde_json::from_str(&rule_to_json(&sample())).unwrap();
         // 3e-10 relative: rounding of a long sum, accepted; 3e-9: refused.
         v["total"] = json!([3.0 * (1.0 + 3e-10), 1.5, 0.75]);
-        assert_eq!(rule_from_json(&v.to_string()).unwrap().total_rgb[0], 3.0 * (1.0 + 3e-10));
+        assert_eq!(parse_rule_document(&v.to_string()).unwrap().total_rgb[0], 3.0 * (1.0 + 3e-10));
         v["total"] = json!([3.0 * (1.0 + 3e-9), 1.5, 0.75]);
-        assert!(rule_from_json(&v.to_string()).unwrap_err().contains("relative error 3.0e-9"));
+        assert!(parse_rule_document(&v.to_string()).unwrap_err().contains("relative error 3.0e-9"));
         // A black channel: total 0, every weight 0.
         let mut black = sample();
         for l in &mut black.rules[0].lights {
             l.weight_rgb[2] = 0.0;
         }
         black.total_rgb[2] = 0.0;
-        assert_eq!(rule_from_json(&rule_to_json(&black)).unwrap(), black);
+        assert_eq!(parse_rule_document(&rule_to_json(&black)).unwrap(), black);
         let with_bom = format!("\u{feff}{}", rule_to_json(&sample()));
-        assert_eq!(rule_from_json(&with_bom).unwrap(), sample());
+        assert_eq!(parse_rule_document(&with_bom).unwrap(), sample());
     }
 
     #[test]
