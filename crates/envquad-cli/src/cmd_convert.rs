@@ -2,7 +2,7 @@
 //! `--up z` or `--rotate D` the output is the input seen in the canonical frame (the map a
 //! renderer without those options would need).
 
-use crate::common::{check_outputs, load_map, MapOptions};
+use crate::common::{check_outputs, load_map, MapOptions, ProjectionParser};
 use clap::Args;
 use envquad::envmap::{min_output_width, ConvertOptions, Projection};
 use envquad::io::MAX_PIXELS;
@@ -16,7 +16,7 @@ pub struct ConvertArgs {
     /// Output file (.exr, .hdr, .pfm; .png writes a tone-mapped preview).
     pub output: PathBuf,
     /// Target projection.
-    #[arg(long, default_value = "latlong", value_parser = |s: &str| Projection::parse(s).map_err(|e| e.to_string()))]
+    #[arg(long, default_value = "latlong", value_parser = ProjectionParser)]
     pub to: Projection,
     /// Target width in pixels (height follows from the projection); defaults to keeping about the same pixel count.
     #[arg(long)]

@@ -2,7 +2,7 @@
 //! rule in its header (attribute `envquadRule`), readable by `envquad export` and by
 //! `envquad::export::read_embedded_rule`.
 
-use crate::common::{check_rule_for_map, load_map, MapOptions};
+use crate::common::{check_rule_for_map, load_map, MapOptions, ProjectionParser};
 use clap::Args;
 use envquad::envmap::Projection;
 use envquad::export::{embed_rule, EMBED_ATTRIBUTE};
@@ -19,7 +19,7 @@ pub struct EmbedArgs {
     #[arg(short = 'o', long)]
     pub output: PathBuf,
     /// Projection of the input; detected from the EXR envmap attribute or the aspect ratio when omitted.
-    #[arg(long, value_parser = parse_projection)]
+    #[arg(long, value_parser = ProjectionParser)]
     pub projection: Option<Projection>,
     /// Set NaN/Inf pixels to zero (and count them) instead of refusing the map.
     #[arg(long)]
@@ -37,10 +37,6 @@ pub struct EmbedArgs {
     /// Worker threads (results do not depend on it) [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
-}
-
-fn parse_projection(s: &str) -> std::result::Result<Projection, String> {
-    Projection::parse(s).map_err(|e| e.to_string())
 }
 
 pub fn run(a: EmbedArgs) -> Result<()> {

@@ -22,7 +22,7 @@ pub const EMBEDDED_MAP: &[u8] = include_bytes!("../../../assets/rooitou_park_1k.
 #[derive(Args, Clone, Debug, Default)]
 pub struct MapOptions {
     /// Projection of the input; detected from the EXR envmap attribute or the aspect ratio when omitted.
-    #[arg(long, value_parser = parse_projection)]
+    #[arg(long, value_parser = ProjectionParser)]
     pub projection: Option<Projection>,
     /// Up axis of the map's own frame (z: converted by (x, y, z) → (x, z, −y)) [default: y].
     #[arg(long, value_parser = parse_up)]
@@ -38,8 +38,23 @@ pub struct MapOptions {
     pub rgbe: Option<String>,
 }
 
-fn parse_projection(s: &str) -> std::result::Result<Projection, String> {
-    Projection::parse(s).map_err(|e| e.to_string())
+/// Parses a projection name ([`Projection::parse`], whose error names the choices) and tells
+/// clap the names ([`Projection::name`]), so that `--help` lists them as the option's
+/// possible values.
+#[derive(Clone, Copy, Debug)]
+pub struct ProjectionParser;
+
+impl clap::builder::TypedValueParser for ProjectionParser {
+    type Value = Projection;
+
+    fn parse_ref(&self, cmd: &clap::Command, arg: Option<&clap::Arg>, value: &std::ffi::OsStr) -> std::result::Result<Projection, clap::Error> {
+        let parse: fn(&str) -> std::result::Result<Projection, String> = |s| Projection::parse(s).map_err(|e| e.to_string());
+        parse.parse_ref(cmd, arg, value)
+    }
+
+    fn possible_values(&self) -> Option<Box<dyn Iterator<Item = clap::builder::PossibleValue> + '_>> {
+        Some(Box::new(Projection::ALL.into_iter().map(|p| clap::builder::PossibleValue::new(p.name()))))
+    }
 }
 
 fn parse_up(s: &str) -> std::result::Result<UpAxis, String> {

@@ -41,6 +41,24 @@ fn parse_errors_are_one_line_naming_the_argument() {
     assert_eq!(stdout(&o).trim(), format!("envquad {}", env!("CARGO_PKG_VERSION")));
 }
 
+/// The help of an option that takes a projection lists every projection name, as its error
+/// for a bad value does: `convert --to` and the `--projection` of every map reader.
+#[test]
+fn help_lists_the_projections() {
+    for (sub, flag) in [("convert", "--to <TO>"), ("build", "--projection <PROJECTION>"), ("embed", "--projection <PROJECTION>")] {
+        let help = ok(&envquad(&[sub, "--help"]));
+        let at = help.find(flag).unwrap_or_else(|| panic!("{sub} --help: no {flag}: {help}"));
+        // The option's block: up to the next option (a line indented as the options are).
+        let is_option = |l: &&str| l.trim_start().starts_with('-') && l.len() - l.trim_start().len() <= 6;
+        let lines: Vec<&str> = help[at..].lines().collect();
+        let end = lines.iter().skip(1).position(is_option).map_or(lines.len(), |i| i + 1);
+        let block = lines[..end].join("\n");
+        for p in envquad::envmap::Projection::ALL {
+            assert!(block.contains(p.name()), "{sub} --help: {flag} does not list {}: {block}", p.name());
+        }
+    }
+}
+
 /// show, convert, info and embed take `--threads` as build does: 0 is refused with build's
 /// message before any work, 1 gives the same output as all cores.
 #[test]
