@@ -17,18 +17,23 @@ use envquad::{Error, Result};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+// `--scene` or `--mesh`, exactly one: clap requires it (the usage line shows
+// `<--scene <FILE>|--mesh <FILE>>`) and refuses neither or both before any work.
 #[derive(Args)]
+#[command(group(clap::ArgGroup::new("scene_or_mesh").required(true).args(["scene", "mesh"])))]
 pub struct RenderArgs {
     /// Scene file (TOML; format in docs/RENDER.md). Its values are defaults the flags override.
-    #[arg(long, conflicts_with = "mesh")]
+    /// One of --scene and --mesh is required.
+    #[arg(long, value_name = "FILE")]
     pub scene: Option<PathBuf>,
     /// A mesh (.obj or .ply) to frame automatically: on a ground plane, seen from a 3/4 view.
-    #[arg(long)]
+    /// One of --scene and --mesh is required.
+    #[arg(long, value_name = "FILE")]
     pub mesh: Option<PathBuf>,
     /// Up axis of the --mesh file (z: a Z-up mesh is turned to +Y up).
     #[arg(long, default_value = "y", value_parser = ["y", "z"])]
     pub mesh_up: String,
-    /// The environment map [default: the scene file's, else the embedded map]. --rotate,
+    /// The environment map [default: the --scene file's, else the embedded map]. --rotate,
     /// --up and --projection default to the scene file's [environment] values.
     #[arg(long)]
     pub env: Option<PathBuf>,
@@ -267,7 +272,8 @@ pub fn run(a: RenderArgs) -> Result<()> {
             let name = m.display().to_string();
             (Scene::framed(mesh, &name, &FramingOptions { width, height, ..Default::default() })?, name)
         }
-        (None, None) => return Err(Error::invalid_argument("give --scene FILE or --mesh FILE (see `envquad render --help`)")),
+        // Refused by clap already (the group of the two is required).
+        (None, None) => return Err(Error::invalid_argument("nothing to render: give --scene FILE (a scene file) or --mesh FILE (a mesh to frame)")),
     };
     let scene_seconds = t0.elapsed().as_secs_f64();
 

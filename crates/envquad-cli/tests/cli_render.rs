@@ -5,6 +5,7 @@ mod common;
 
 use common::*;
 
+const ASSET: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/rooitou_park_1k.hdr");
 const SMALL: [&str; 6] = ["--resolution", "40x30", "--spp", "2", "--shadow-rays", "8"];
 
 #[test]
@@ -169,6 +170,25 @@ fn bad_inputs_give_one_line_errors_and_no_output() {
     // A rule built for another rotation of the map.
     assert_one_line_error(&envquad(&["render", "--mesh", s(&mesh), "--rule", s(&rule), "--rotate", "30", "--method", "quad", "-o", s(&out)]), 4, &["r.json", "rotated"]);
     assert!(!out.exists() && !out.with_extension("png").exists() && !out.with_extension("json").exists());
+}
+
+/// `--scene` or `--mesh` is required: the help says so (usage line and both options), and
+/// a command line with neither (--env does not stand in for them) is refused before any
+/// work with one line naming both; both together are refused too.
+#[test]
+fn render_help_and_error_say_that_scene_or_mesh_is_required() {
+    let help = ok(&envquad(&["render", "--help"]));
+    let usage = help.lines().find(|l| l.starts_with("Usage:")).unwrap_or_else(|| panic!("no usage line: {help}"));
+    assert!(usage.contains("<--scene <FILE>|--mesh <FILE>>"), "{usage}");
+    assert_eq!(help.matches("One of --scene and --mesh is required").count(), 2, "{help}");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o.exr");
+    let o = envquad(&["render", "--env", ASSET, "--method", "quad", "--resolution", "16x12", "-o", s(&out)]);
+    assert_one_line_error(&o, 2, &["required", "--scene <FILE>", "--mesh <FILE>", "(see 'envquad render --help')"]);
+    let mesh = write_box(dir.path());
+    let o = envquad(&["render", "--scene", s(&mesh), "--mesh", s(&mesh), "-o", s(&out)]);
+    assert_one_line_error(&o, 2, &["'--scene <FILE>' cannot be used with '--mesh <FILE>'"]);
+    assert!(!out.exists());
 }
 
 #[test]
