@@ -1,11 +1,13 @@
 //! `envquad convert IN OUT --to latlong --width W`: energy-preserving reprojection. With
 //! `--up z` or `--rotate D` the output is the input seen in the canonical frame (the map a
-//! renderer without those options would need).
+//! renderer without those options would need). The summary line gives the change of ∫ L dω
+//! from the input to the file as written: an .hdr's is read back (RGBE keeps 8 bits of
+//! mantissa), a .png preview has none.
 
 use crate::common::{check_outputs, load_map, MapOptions, ProjectionParser};
 use clap::Args;
-use envquad::envmap::{min_output_width, ConvertOptions, Projection};
-use envquad::io::MAX_PIXELS;
+use envquad::envmap::{min_output_width, ConvertOptions, EnvMap, Projection};
+use envquad::io::{ReadOptions, MAX_PIXELS};
 use envquad::{Error, Result};
 use std::path::PathBuf;
 
@@ -13,7 +15,8 @@ use std::path::PathBuf;
 pub struct ConvertArgs {
     /// Input map.
     pub input: PathBuf,
-    /// Output file (.exr, .hdr, .pfm; .png writes a tone-mapped preview).
+    /// Output file (.exr, .hdr, .pfm; .png writes a tone-mapped preview). The change of ∫ L dω
+    /// printed is the written file's (for .hdr, of its RGBE-quantized pixels; none for .png).
     pub output: PathBuf,
     /// Target projection.
     #[arg(long, default_value = "latlong", value_parser = ProjectionParser)]
@@ -42,23 +45,33 @@ fn run_in_pool(a: ConvertArgs) -> Result<()> {
     check_output_size(a.to, width)?;
     // --up/--rotate: the output is the input seen in the canonical frame (README "Conventions").
     let to_world = !map.world_from_env.is_identity();
+    let frame = if to_world { format!(", in the canonical frame: up {} read as +Y, rotated {}° about +Y", map.world_from_env.up.name(), map.world_from_env.rotate_deg) } else { String::new() };
     let out = envquad::envmap::convert_with(&map, a.to, width, &ConvertOptions { to_world, ..Default::default() })?;
     // An .exr output records its projection (envquadProjection), so that angular and
     // mirror-ball maps read back without --projection.
     envquad::envmap::write_map(&a.output, &out)?;
-    let (t0, t1) = (map.total_rgb(), out.total_rgb());
+    let written = format!("wrote {} ({} {}x{}{frame})", a.output.display(), a.to.name(), out.width(), out.height());
+    let ext = a.output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    if ext.as_deref() == Some("png") {
+        // 8-bit sRGB of the tone-mapped pixels: it has no ∫ L dω to compare.
+        println!("{written}; a tone-mapped 8-bit preview (exposure 0), not a radiance map: no ∫ L dω");
+        return Ok(());
+    }
+    let t0 = map.total_rgb();
+    let (t1, of_file) = if matches!(ext.as_deref(), Some("hdr") | Some("pic")) {
+        // RGBE keeps 8 bits of mantissa per pixel: the file's total is not the one in memory.
+        // It is read back as every subcommand reads it (Radiance decoding), the input and the
+        // result dropped first so that no more memory is held than for the conversion.
+        let projection = out.projection;
+        drop((map, out));
+        let read = envquad::io::read_image(&a.output, &ReadOptions::default())?;
+        (EnvMap::new(read.image, projection).total_rgb(), " of the file as written (RGBE-quantized)")
+    } else {
+        // .exr and .pfm hold the float pixels exactly.
+        (out.total_rgb(), "")
+    };
     let rel = |c: usize| if t0[c] > 0.0 { (t1[c] - t0[c]) / t0[c] * 100.0 } else { 0.0 };
-    let frame = if to_world { format!(", in the canonical frame: up {} read as +Y, rotated {}° about +Y", map.world_from_env.up.name(), map.world_from_env.rotate_deg) } else { String::new() };
-    println!(
-        "wrote {} ({} {}x{}{frame}); total ∫ L dω changed by {:+.3}% / {:+.3}% / {:+.3}% (R/G/B)",
-        a.output.display(),
-        a.to.name(),
-        out.width(),
-        out.height(),
-        rel(0),
-        rel(1),
-        rel(2)
-    );
+    println!("{written}; total ∫ L dω{of_file} changed by {:+.3}% / {:+.3}% / {:+.3}% (R/G/B)", rel(0), rel(1), rel(2));
     Ok(())
 }
 

@@ -225,6 +225,41 @@ fn angular_and_mirror_ball_exr_read_back_without_projection() {
     }
 }
 
+/// `convert` prints the change of ∫ L dω of the file it wrote. RGBE rounds every pixel (on
+/// this map by +0.4%, +30% and +0.8%: a mantissa of 128, 0 and 64 read back with
+/// Radiance's +0.5), and the change printed for an .hdr is the one `info` measures on the
+/// file, not the +0.000% of the float pixels; an .exr holds them exactly; a .png preview
+/// prints no change at all.
+#[test]
+fn convert_reports_the_total_of_the_file_it_wrote() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = dir.path().join("m.pfm");
+    let mut img = envquad::image::RgbImage::new(64, 32);
+    img.data.iter_mut().for_each(|p| *p = [1.0, 0.003, 0.5]);
+    envquad::io::write_pfm(&src, &img).unwrap();
+    let total = |p: &std::path::Path| -> [f64; 3] {
+        let v: serde_json::Value = serde_json::from_str(&ok(&envquad(&["info", s(p), "--json"]))).unwrap();
+        [0, 1, 2].map(|c| v["total_rgb"][c].as_f64().unwrap())
+    };
+    let t0 = total(&src);
+    let hdr = dir.path().join("m.hdr");
+    let line = ok(&envquad(&["convert", s(&src), s(&hdr), "--width", "64"]));
+    let reported = reported_changes(&line);
+    let t1 = total(&hdr);
+    for c in 0..3 {
+        let change = (t1[c] - t0[c]) / t0[c] * 100.0;
+        assert!((change - reported[c]).abs() <= 0.0006, "channel {c}: info says {change:+.5}%, convert said {:+.3}%", reported[c]);
+    }
+    assert!(reported[1] > 10.0, "{line}");
+    assert!(line.contains("total ∫ L dω of the file as written (RGBE-quantized) changed by"), "{line}");
+    let exr = dir.path().join("m.exr");
+    let line = ok(&envquad(&["convert", s(&src), s(&exr), "--width", "64"]));
+    assert_eq!(reported_changes(&line), [0.0; 3], "{line}");
+    let png = dir.path().join("m.png");
+    let line = ok(&envquad(&["convert", s(&src), s(&png), "--width", "64"]));
+    assert!(line.contains("a tone-mapped 8-bit preview") && !line.contains("changed by"), "{line}");
+}
+
 /// `convert` refuses outputs too narrow to keep ∫ L dω (`--to angular --width 1` lost 50% and
 /// exited 0): a one-line error naming the minimum, no file; at the minimum the change is
 /// below 1% (measured in `envmap::min_output_width`).
