@@ -5,6 +5,7 @@ use clap::Args;
 use envquad::eval::{evaluate, EvalOptions, MAX_NORMALS};
 use envquad::{Error, Result};
 use std::path::PathBuf;
+use std::time::Instant;
 
 #[derive(Args)]
 pub struct EvalArgs {
@@ -23,7 +24,8 @@ pub struct EvalArgs {
     /// Worker threads (results do not depend on it) [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Print JSON instead of a table.
+    /// Print JSON instead of a table (`seconds`: the evaluation's own time; `map_read_seconds`:
+    /// the map's reading; `total_seconds`: the whole command).
     #[arg(long)]
     pub json: bool,
     #[command(flatten)]
@@ -31,21 +33,30 @@ pub struct EvalArgs {
 }
 
 pub fn run(mut a: EvalArgs) -> Result<()> {
+    let start = Instant::now();
     check_normals(a.normals)?;
     let set = envquad::export::read_rule_or_embedded(&a.rule)?;
     a.map_opts = a.map_opts.or_rule_source(&set.source);
+    let t0 = Instant::now();
     let map = load_map(Some(&a.map), &a.map_opts)?;
+    let read_seconds = t0.elapsed().as_secs_f64();
     let opts = EvalOptions { normals: a.normals, voronoi: !a.no_voronoi, threads: a.threads };
     let e = evaluate(&map, &set, &opts)?;
     // A measuring tool: say that the weights describe another map, and measure anyway.
+    // (For a peer's rule of a map in another projection this resamples the map to lat-long.)
     if let Some(why) = envquad::eval::total_mismatch(&map, &set)? {
         eprintln!("envquad: warning: {}: {why}", a.rule.display());
     }
+    // `seconds` (the evaluation's) leaves out the reading of the map and the check of its
+    // total: both are given as well.
+    let total_seconds = start.elapsed().as_secs_f64();
     if a.json {
         let mut v = serde_json::to_value(&e).expect("evaluation serializes");
         let o = v.as_object_mut().expect("object");
         o.insert("map".into(), map.source.file.clone().into());
         o.insert("rule_file".into(), a.rule.display().to_string().into());
+        o.insert("map_read_seconds".into(), read_seconds.into());
+        o.insert("total_seconds".into(), total_seconds.into());
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
         return Ok(());
     }
@@ -77,7 +88,7 @@ pub fn run(mut a: EvalArgs) -> Result<()> {
         let k = r.zero_weight_lights;
         println!("{}: {k} of {} lights {} weight 0 (wasted: empty cells or black pixels only)", r.label, r.n, if k == 1 { "has" } else { "have" });
     }
-    println!("({:.2} s)", e.seconds);
+    println!("(evaluation {:.2} s; map read in {:.2} s; {:.2} s in all)", e.seconds, read_seconds, total_seconds);
     Ok(())
 }
 

@@ -175,6 +175,27 @@ fn eval_caps_the_number_of_normals() {
     assert_eq!(v["normals"], 64);
 }
 
+/// `eval`'s time says what it measures: the evaluation's own time ("(12.85 s)" left out the
+/// reading of the map and a peer's resampling, 23.6 s for a 71 s run), the map's reading and
+/// the whole command; the JSON has the same three.
+#[test]
+fn eval_times_are_labelled() {
+    let dir = tempfile::tempdir().unwrap();
+    let rule = dir.path().join("r.json");
+    ok(&envquad(&["build", ASSET, "-n", "4", "-q", "-o", s(&rule)]));
+    let out = ok(&envquad(&["eval", ASSET, s(&rule), "--normals", "64"]));
+    let last = out.trim_end().lines().last().unwrap();
+    // "(evaluation E s; map read in R s; T s in all)"
+    let body = last.strip_prefix("(evaluation ").and_then(|l| l.strip_suffix(" s in all)")).unwrap_or_else(|| panic!("{last}"));
+    let (eval, rest) = body.split_once(" s; map read in ").unwrap_or_else(|| panic!("{last}"));
+    let (read, all) = rest.split_once(" s; ").unwrap_or_else(|| panic!("{last}"));
+    let numbers: Vec<f64> = [eval, read, all].iter().map(|t| t.parse().unwrap_or_else(|_| panic!("{last}"))).collect();
+    assert!(numbers[0] <= numbers[2] && numbers[1] <= numbers[2], "{last}");
+    let v: serde_json::Value = serde_json::from_str(&ok(&envquad(&["eval", ASSET, s(&rule), "--normals", "64", "--json"]))).unwrap();
+    let t = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("no {k}: {v}"));
+    assert!(t("seconds") <= t("total_seconds") && t("map_read_seconds") <= t("total_seconds") && t("map_read_seconds") > 0.0, "{v}");
+}
+
 /// A file name with a newline (or another control character) is quoted escaped, so the
 /// error stays one line.
 #[test]

@@ -89,7 +89,8 @@ pub struct Evaluation {
     pub normals_without_light: usize,
     /// One entry per separate rule, then the composite of an interleaved rule.
     pub rules: Vec<RuleMetrics>,
-    /// Wall-clock seconds of the evaluation.
+    /// Wall-clock seconds of the evaluation itself: not the reading of the map, nor the
+    /// check of its total ([`total_mismatch`], which resamples a peer's map).
     pub seconds: f64,
 }
 
