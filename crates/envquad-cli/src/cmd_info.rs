@@ -19,6 +19,9 @@ pub struct InfoArgs {
     pub threads: Option<usize>,
 }
 
+/// Width of the table's key column, in characters.
+const KEY_WIDTH: usize = "luminance min/mean/max".len() + 2;
+
 pub fn run(a: InfoArgs) -> Result<()> {
     crate::common::in_pool(a.threads, || run_in_pool(a))
 }
@@ -39,23 +42,25 @@ fn run_in_pool(a: InfoArgs) -> Result<()> {
         return Ok(());
     }
     let d = s.brightest_direction;
-    println!("file                 {}", map.source.file);
-    println!("format               {}{}", map.source.format, map.source.rgbe_decoding.as_ref().map(|r| format!(" (RGBE decoding: {r})")).unwrap_or_default());
-    println!("resolution           {} x {}", s.width, s.height);
-    println!("projection           {}", s.projection.name());
-    println!("channels             RGB (linear)");
-    println!("luminance min/mean/max  {:.6e} / {:.6e} / {:.6e}  (median {:.6e})", s.min_luminance, s.mean_luminance, s.max_luminance, s.median_luminance);
-    println!("total ∫ L dω (RGB)   [{:.6e}, {:.6e}, {:.6e}]  (luminance {:.6e})", s.total_rgb[0], s.total_rgb[1], s.total_rgb[2], s.total_luminance);
-    println!("dynamic range        {:.4e}", s.dynamic_range);
+    // One key column, as wide as the longest key ("luminance min/mean/max") and two spaces.
+    let row = |key: &str, value: String| println!("{key:<KEY_WIDTH$}{value}");
+    row("file", map.source.file.clone());
+    row("format", format!("{}{}", map.source.format, map.source.rgbe_decoding.as_ref().map(|r| format!(" (RGBE decoding: {r})")).unwrap_or_default()));
+    row("resolution", format!("{} x {}", s.width, s.height));
+    row("projection", s.projection.name().to_string());
+    row("channels", "RGB (linear)".to_string());
+    row("luminance min/mean/max", format!("{:.6e} / {:.6e} / {:.6e}  (median {:.6e})", s.min_luminance, s.mean_luminance, s.max_luminance, s.median_luminance));
+    row("total ∫ L dω (RGB)", format!("[{:.6e}, {:.6e}, {:.6e}]  (luminance {:.6e})", s.total_rgb[0], s.total_rgb[1], s.total_rgb[2], s.total_luminance));
+    row("dynamic range", format!("{:.4e}", s.dynamic_range));
     if s.all_black {
-        println!("brightest direction  none: no pixel is lit");
+        row("brightest direction", "none: no pixel is lit".to_string());
     } else {
-        println!("brightest direction  ({:+.5}, {:+.5}, {:+.5})  at pixel ({}, {})", d.x, d.y, d.z, s.brightest_pixel.0, s.brightest_pixel.1);
+        row("brightest direction", format!("({:+.5}, {:+.5}, {:+.5})  at pixel ({}, {})", d.x, d.y, d.z, s.brightest_pixel.0, s.brightest_pixel.1));
     }
-    println!("black pixels         {}{}", s.black_pixels, if s.all_black { "  (the map is all black)" } else { "" });
-    println!("clamped negatives    {}", map.source.clamped_negative_pixels);
+    row("black pixels", format!("{}{}", s.black_pixels, if s.all_black { "  (the map is all black)" } else { "" }));
+    row("clamped negatives", map.source.clamped_negative_pixels.to_string());
     if map.source.zeroed_nonfinite_pixels > 0 {
-        println!("zeroed NaN/Inf       {}", map.source.zeroed_nonfinite_pixels);
+        row("zeroed NaN/Inf", map.source.zeroed_nonfinite_pixels.to_string());
     }
     Ok(())
 }

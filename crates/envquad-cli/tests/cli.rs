@@ -158,10 +158,33 @@ fn info_on_a_black_map_names_no_brightest_pixel() {
     envquad::io::write_pfm(&black, &envquad::image::RgbImage::new(64, 32)).unwrap();
     let text = ok(&envquad(&["info", black.to_str().unwrap()]));
     let line = text.lines().find(|l| l.starts_with("brightest direction")).unwrap();
-    assert_eq!(line, "brightest direction  none: no pixel is lit");
-    assert!(text.contains("black pixels         2048  (the map is all black)"), "{text}");
+    assert_eq!(line, "brightest direction     none: no pixel is lit");
+    assert!(text.contains("black pixels            2048  (the map is all black)"), "{text}");
     let lit = ok(&envquad(&["info"]));
-    assert!(lit.lines().any(|l| l.starts_with("brightest direction  (") && l.contains("at pixel (")), "{lit}");
+    assert!(lit.lines().any(|l| l.starts_with("brightest direction     (") && l.contains("at pixel (")), "{lit}");
+}
+
+/// `info`'s table has one key column: every value starts in the same column (the
+/// luminance row was three characters wider than the others), also with the optional row
+/// of zeroed NaN/Inf pixels.
+#[test]
+fn info_values_start_in_one_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = dir.path().join("nan.pfm");
+    let mut img = envquad::image::RgbImage::new(64, 32);
+    img.data.iter_mut().for_each(|p| *p = [0.5, 0.25, 0.125]);
+    img.data[7] = [f32::NAN, 0.0, 0.0];
+    envquad::io::write_pfm(&map, &img).unwrap();
+    let text = ok(&envquad(&["info", map.to_str().unwrap(), "--zero-nonfinite"]));
+    // A value starts after the first run of two or more spaces (keys have single spaces).
+    let column = |l: &str| -> usize {
+        let key = l.split("  ").next().unwrap();
+        let rest = &l[key.len()..];
+        key.chars().count() + (rest.len() - rest.trim_start().len())
+    };
+    let columns: Vec<(usize, &str)> = text.lines().map(|l| (column(l), l)).collect();
+    assert!(columns.len() >= 11 && text.contains("zeroed NaN/Inf"), "{text}");
+    assert!(columns.iter().all(|(c, _)| *c == columns[0].0), "{columns:#?}");
 }
 
 /// `show`'s summary says what it drew: every rule of an interleaved file, or the one --rule
