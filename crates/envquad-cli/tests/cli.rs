@@ -158,10 +158,33 @@ fn info_on_a_black_map_names_no_brightest_pixel() {
     envquad::io::write_pfm(&black, &envquad::image::RgbImage::new(64, 32)).unwrap();
     let text = ok(&envquad(&["info", black.to_str().unwrap()]));
     let line = text.lines().find(|l| l.starts_with("brightest direction")).unwrap();
-    assert_eq!(line, "brightest direction  none: no pixel is lit");
-    assert!(text.contains("black pixels         2048  (the map is all black)"), "{text}");
+    assert_eq!(line, "brightest direction     none: no pixel is lit");
+    assert!(text.contains("black pixels            2048  (the map is all black)"), "{text}");
     let lit = ok(&envquad(&["info"]));
-    assert!(lit.lines().any(|l| l.starts_with("brightest direction  (") && l.contains("at pixel (")), "{lit}");
+    assert!(lit.lines().any(|l| l.starts_with("brightest direction     (") && l.contains("at pixel (")), "{lit}");
+}
+
+/// `info`'s table has one key column: every value starts in the same column (the
+/// luminance row was three characters wider than the others), also with the optional row
+/// of zeroed NaN/Inf pixels.
+#[test]
+fn info_values_start_in_one_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = dir.path().join("nan.pfm");
+    let mut img = envquad::image::RgbImage::new(64, 32);
+    img.data.iter_mut().for_each(|p| *p = [0.5, 0.25, 0.125]);
+    img.data[7] = [f32::NAN, 0.0, 0.0];
+    envquad::io::write_pfm(&map, &img).unwrap();
+    let text = ok(&envquad(&["info", map.to_str().unwrap(), "--zero-nonfinite"]));
+    // A value starts after the first run of two or more spaces (keys have single spaces).
+    let column = |l: &str| -> usize {
+        let key = l.split("  ").next().unwrap();
+        let rest = &l[key.len()..];
+        key.chars().count() + (rest.len() - rest.trim_start().len())
+    };
+    let columns: Vec<(usize, &str)> = text.lines().map(|l| (column(l), l)).collect();
+    assert!(columns.len() >= 11 && text.contains("zeroed NaN/Inf"), "{text}");
+    assert!(columns.iter().all(|(c, _)| *c == columns[0].0), "{columns:#?}");
 }
 
 /// `show`'s summary says what it drew: every rule of an interleaved file, or the one --rule
@@ -223,6 +246,41 @@ fn angular_and_mirror_ball_exr_read_back_without_projection() {
             assert!(change.abs() < 0.5, "{name} channel {c}: {change:+.4}%");
         }
     }
+}
+
+/// `convert` prints the change of ∫ L dω of the file it wrote. RGBE rounds every pixel (on
+/// this map by +0.4%, +30% and +0.8%: a mantissa of 128, 0 and 64 read back with
+/// Radiance's +0.5), and the change printed for an .hdr is the one `info` measures on the
+/// file, not the +0.000% of the float pixels; an .exr holds them exactly; a .png preview
+/// prints no change at all.
+#[test]
+fn convert_reports_the_total_of_the_file_it_wrote() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = dir.path().join("m.pfm");
+    let mut img = envquad::image::RgbImage::new(64, 32);
+    img.data.iter_mut().for_each(|p| *p = [1.0, 0.003, 0.5]);
+    envquad::io::write_pfm(&src, &img).unwrap();
+    let total = |p: &std::path::Path| -> [f64; 3] {
+        let v: serde_json::Value = serde_json::from_str(&ok(&envquad(&["info", s(p), "--json"]))).unwrap();
+        [0, 1, 2].map(|c| v["total_rgb"][c].as_f64().unwrap())
+    };
+    let t0 = total(&src);
+    let hdr = dir.path().join("m.hdr");
+    let line = ok(&envquad(&["convert", s(&src), s(&hdr), "--width", "64"]));
+    let reported = reported_changes(&line);
+    let t1 = total(&hdr);
+    for c in 0..3 {
+        let change = (t1[c] - t0[c]) / t0[c] * 100.0;
+        assert!((change - reported[c]).abs() <= 0.0006, "channel {c}: info says {change:+.5}%, convert said {:+.3}%", reported[c]);
+    }
+    assert!(reported[1] > 10.0, "{line}");
+    assert!(line.contains("total ∫ L dω of the file as written (RGBE-quantized) changed by"), "{line}");
+    let exr = dir.path().join("m.exr");
+    let line = ok(&envquad(&["convert", s(&src), s(&exr), "--width", "64"]));
+    assert_eq!(reported_changes(&line), [0.0; 3], "{line}");
+    let png = dir.path().join("m.png");
+    let line = ok(&envquad(&["convert", s(&src), s(&png), "--width", "64"]));
+    assert!(line.contains("a tone-mapped 8-bit preview") && !line.contains("changed by"), "{line}");
 }
 
 /// `convert` refuses outputs too narrow to keep ∫ L dω (`--to angular --width 1` lost 50% and

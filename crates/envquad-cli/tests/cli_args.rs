@@ -41,6 +41,24 @@ fn parse_errors_are_one_line_naming_the_argument() {
     assert_eq!(stdout(&o).trim(), format!("envquad {}", env!("CARGO_PKG_VERSION")));
 }
 
+/// The help of an option that takes a projection lists every projection name, as its error
+/// for a bad value does: `convert --to` and the `--projection` of every map reader.
+#[test]
+fn help_lists_the_projections() {
+    for (sub, flag) in [("convert", "--to <TO>"), ("build", "--projection <PROJECTION>"), ("embed", "--projection <PROJECTION>")] {
+        let help = ok(&envquad(&[sub, "--help"]));
+        let at = help.find(flag).unwrap_or_else(|| panic!("{sub} --help: no {flag}: {help}"));
+        // The option's block: up to the next option (a line indented as the options are).
+        let is_option = |l: &&str| l.trim_start().starts_with('-') && l.len() - l.trim_start().len() <= 6;
+        let lines: Vec<&str> = help[at..].lines().collect();
+        let end = lines.iter().skip(1).position(is_option).map_or(lines.len(), |i| i + 1);
+        let block = lines[..end].join("\n");
+        for p in envquad::envmap::Projection::ALL {
+            assert!(block.contains(p.name()), "{sub} --help: {flag} does not list {}: {block}", p.name());
+        }
+    }
+}
+
 /// show, convert, info and embed take `--threads` as build does: 0 is refused with build's
 /// message before any work, 1 gives the same output as all cores.
 #[test]
@@ -155,6 +173,27 @@ fn eval_caps_the_number_of_normals() {
     assert_one_line_error(&o, 2, &["--normals 1000001: at most 1000000 normals"]);
     let v: serde_json::Value = serde_json::from_str(&ok(&envquad(&["eval", ASSET, s(&rule), "--normals", "64", "--json"]))).unwrap();
     assert_eq!(v["normals"], 64);
+}
+
+/// `eval`'s time says what it measures: the evaluation's own time ("(12.85 s)" left out the
+/// reading of the map and a peer's resampling, 23.6 s for a 71 s run), the map's reading and
+/// the whole command; the JSON has the same three.
+#[test]
+fn eval_times_are_labelled() {
+    let dir = tempfile::tempdir().unwrap();
+    let rule = dir.path().join("r.json");
+    ok(&envquad(&["build", ASSET, "-n", "4", "-q", "-o", s(&rule)]));
+    let out = ok(&envquad(&["eval", ASSET, s(&rule), "--normals", "64"]));
+    let last = out.trim_end().lines().last().unwrap();
+    // "(evaluation E s; map read in R s; T s in all)"
+    let body = last.strip_prefix("(evaluation ").and_then(|l| l.strip_suffix(" s in all)")).unwrap_or_else(|| panic!("{last}"));
+    let (eval, rest) = body.split_once(" s; map read in ").unwrap_or_else(|| panic!("{last}"));
+    let (read, all) = rest.split_once(" s; ").unwrap_or_else(|| panic!("{last}"));
+    let numbers: Vec<f64> = [eval, read, all].iter().map(|t| t.parse().unwrap_or_else(|_| panic!("{last}"))).collect();
+    assert!(numbers[0] <= numbers[2] && numbers[1] <= numbers[2], "{last}");
+    let v: serde_json::Value = serde_json::from_str(&ok(&envquad(&["eval", ASSET, s(&rule), "--normals", "64", "--json"]))).unwrap();
+    let t = |k: &str| v[k].as_f64().unwrap_or_else(|| panic!("no {k}: {v}"));
+    assert!(t("seconds") <= t("total_seconds") && t("map_read_seconds") <= t("total_seconds") && t("map_read_seconds") > 0.0, "{v}");
 }
 
 /// A file name with a newline (or another control character) is quoted escaped, so the
