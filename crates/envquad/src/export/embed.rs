@@ -18,7 +18,8 @@ use crate::rule::{read_rule_file, rule_to_json, RuleSet};
 use ::exr::meta::attribute::{AttributeValue, EnvironmentMap, Text};
 use ::exr::meta::MetaData;
 use ::exr::prelude::{Blocks, Compression, Encoding, Image, Layer, LayerAttributes, LineOrder, SpecificChannels, WritableImage};
-use std::io::Cursor;
+use std::fs::File;
+use std::io::{BufReader, Cursor, Read, Seek, SeekFrom};
 use std::path::Path;
 
 /// The name of the EXR header attribute holding the rule JSON.
@@ -116,10 +117,12 @@ pub fn embed_rule(path: &Path, image: &RgbImage, projection: Projection, set: &R
 /// The rule embedded in the OpenEXR file at `path`: `Ok(None)` when the file is not an
 /// OpenEXR file or has no [`EMBED_ATTRIBUTE`]; an [`Error::Format`] naming the file when the
 /// header is corrupt or the attribute is not a valid rule; [`Error::Io`] when it cannot be read.
-/// Only the header is parsed.
+/// Only the magic number and the header are read from the file, not its pixels.
 pub fn read_embedded_rule(path: &Path) -> Result<Option<RuleSet>> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    read_embedded_rule_bytes(&bytes, path)
+    match open_exr(path)? {
+        Some(reader) => embedded_rule_in(reader, path),
+        None => Ok(None),
+    }
 }
 
 /// Like [`read_embedded_rule`], for a file's contents already in memory; `name` is used in
@@ -128,8 +131,28 @@ pub fn read_embedded_rule_bytes(bytes: &[u8], name: &Path) -> Result<Option<Rule
     if !bytes.starts_with(&EXR_MAGIC) {
         return Ok(None);
     }
-    let meta = MetaData::read_from_buffered(Cursor::new(bytes), false)
-        .map_err(|e| Error::format(name, format!("invalid OpenEXR header: {e}")))?;
+    embedded_rule_in(Cursor::new(bytes), name)
+}
+
+/// The file at `path` as a buffered reader at its start when it begins with OpenEXR's magic
+/// number, `None` when it does not (a shorter file included).
+fn open_exr(path: &Path) -> Result<Option<BufReader<File>>> {
+    let io = |e| Error::io(path, e);
+    let mut reader = BufReader::new(File::open(path).map_err(io)?);
+    let mut magic = [0u8; 4];
+    match reader.read_exact(&mut magic) {
+        Ok(()) if magic == EXR_MAGIC => {}
+        Ok(()) => return Ok(None),
+        Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => return Ok(None),
+        Err(e) => return Err(io(e)),
+    }
+    reader.seek(SeekFrom::Start(0)).map_err(io)?;
+    Ok(Some(reader))
+}
+
+/// The embedded rule in the OpenEXR header read from `reader` (at the file's start).
+fn embedded_rule_in(reader: impl Read, name: &Path) -> Result<Option<RuleSet>> {
+    let meta = MetaData::read_from_buffered(reader, false).map_err(|e| Error::format(name, format!("invalid OpenEXR header: {e}")))?;
     let key = Text::new_or_panic(EMBED_ATTRIBUTE);
     for header in &meta.headers {
         let found = header.own_attributes.other.get(&key).or_else(|| header.shared_attributes.other.get(&key));
@@ -150,12 +173,10 @@ pub fn read_embedded_rule_bytes(bytes: &[u8], name: &Path) -> Result<Option<Rule
 /// A rule from `path`: a rule file, or an OpenEXR map written by `envquad embed` (whose
 /// embedded rule is used). An EXR without one is an [`Error::InvalidInput`] saying so.
 pub fn read_rule_or_embedded(path: &Path) -> Result<RuleSet> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    if bytes.starts_with(&EXR_MAGIC) {
-        return read_embedded_rule_bytes(&bytes, path)?.ok_or_else(|| {
+    if let Some(reader) = open_exr(path)? {
+        return embedded_rule_in(reader, path)?.ok_or_else(|| {
             Error::invalid_input(path.display().to_string(), format!("an OpenEXR file without an embedded rule (no '{EMBED_ATTRIBUTE}' attribute; add one with `envquad embed`)"))
         });
     }
-    drop(bytes);
     read_rule_file(path)
 }
