@@ -17,7 +17,7 @@ use std::io::Cursor;
 use std::path::Path;
 
 use ::exr::prelude::{
-    Blocks, Encoding, FlatSamples, Image, Layer, LayerAttributes, LineOrder, ReadChannels, ReadLayers, SpecificChannels,
+    Blocks, Encoding, Image, Layer, LayerAttributes, LineOrder, SpecificChannels,
     WritableImage,
 };
 use ::exr::prelude::Compression;
@@ -162,39 +162,8 @@ pub(crate) fn decode(bytes: &[u8], path: &Path) -> Result<(RgbImage, ImageMeta)>
         return Err(Error::unsupported(path, format!("subsampled channel {} ({:?})", c.name, c.sampling)));
     }
 
-    let image = ::exr::prelude::read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .all_layers()
-        .all_attributes()
-        .from_buffered(Cursor::new(bytes))
-        .map_err(|e| map_err(path, e))?;
-    let layer = image
-        .layer_data
-        .get(choice.part)
-        .ok_or_else(|| Error::format(path, format!("invalid OpenEXR file: part {} has no pixel data", choice.part)))?;
-    let (width, height) = (layer.size.x(), layer.size.y());
-    let find = |name: &str| -> Result<&FlatSamples> {
-        layer
-            .channel_data
-            .list
-            .iter()
-            .find(|c| c.name == *name)
-            .map(|c| &c.sample_data)
-            .ok_or_else(|| Error::format(path, format!("invalid OpenEXR file: channel {name} has no pixel data")))
-    };
-    let planes: Vec<Vec<f32>> = choice.names.iter().map(|n| find(n).map(|s| s.values_as_f32().collect())).collect::<Result<_>>()?;
-    let n = width * height;
-    if planes.iter().any(|p| p.len() != n) {
-        return Err(Error::format(path, format!("invalid OpenEXR file: channel sizes do not match the {width}x{height} data window")));
-    }
-    let data: Vec<[f32; 3]> = if planes.len() == 3 {
-        (0..n).map(|i| [planes[0][i], planes[1][i], planes[2][i]]).collect()
-    } else {
-        planes[0].iter().map(|&v| [v; 3]).collect()
-    };
-
+    let (width, height) = (header.layer_size.x(), header.layer_size.y());
+    let data = decode_pixels(bytes, path, &meta.headers, &choice)?;
     let mut meta_out = ImageMeta::new(FileFormat::Exr, choice.label.clone());
     meta_out.compression = Some(compression_name(header.compression).to_string());
     let key = Text::new_or_panic(EXR_PROJECTION_ATTRIBUTE);
@@ -215,6 +184,74 @@ pub(crate) fn decode(bytes: &[u8], path: &Path) -> Result<(RgbImage, ImageMeta)>
             EnvironmentMap::Cube => ExrEnvmap::Cube,
         });
     Ok((RgbImage::from_data(width, height, data), meta_out))
+}
+
+/// Decodes level 0 of every part (as `exr`'s `all_layers().all_channels()` reader would, so
+/// that a corrupt block anywhere fails the same way) but keeps only `choice`'s channels,
+/// each line converted to `f32` (`exr`'s `Sample::to_f32`) and written straight into the
+/// interleaved pixels: the only full copy of the pixels is the one returned.
+fn decode_pixels(bytes: &[u8], path: &Path, headers: &[Header], choice: &ChannelChoice) -> Result<Vec<[f32; 3]>> {
+    use ::exr::block::reader::ChunksReader;
+    use ::exr::meta::attribute::SampleType;
+    let header = &headers[choice.part];
+    let (width, height) = (header.layer_size.x(), header.layer_size.y());
+    // For each channel of the chosen part, the RGB slots it fills (a lone Y fills all three).
+    let slots: Vec<&[usize]> = header
+        .channels
+        .list
+        .iter()
+        .map(|c| match choice.names.iter().position(|n| c.name == *n.as_str()) {
+            Some(_) if choice.names.len() == 1 => &[0usize, 1, 2][..],
+            Some(i) => &[[0usize], [1], [2]][i][..],
+            None => &[][..],
+        })
+        .collect();
+    for name in &choice.names {
+        if !header.channels.list.iter().any(|c| c.name == *name.as_str()) {
+            return Err(Error::format(path, format!("invalid OpenEXR file: channel {name} has no pixel data")));
+        }
+    }
+    let mut data = vec![[0.0f32; 3]; width * height];
+    let reader = ::exr::block::read(Cursor::new(bytes), false).map_err(|e| map_err(path, e))?;
+    let blocks = reader
+        .filter_chunks(false, |_, tile, _| tile.is_largest_resolution_level())
+        .map_err(|e| map_err(path, e))?;
+    let mut line_error: Option<Error> = None;
+    blocks
+        .decompress_parallel(false, |meta, block| {
+            if block.index.layer != choice.part {
+                return Ok(());
+            }
+            for line in block.lines(&meta.headers[choice.part].channels) {
+                let loc = line.location;
+                let channel_slots = slots[loc.channel];
+                if channel_slots.is_empty() {
+                    continue;
+                }
+                let start = loc.position.y() * width + loc.position.x();
+                let Some(row) = data.get_mut(start..start + loc.sample_count).filter(|_| loc.position.x() + loc.sample_count <= width) else {
+                    line_error = Some(Error::format(path, "invalid OpenEXR file: a block lies outside the data window"));
+                    return Err(::exr::error::Error::Aborted);
+                };
+                let mut put = |values: &mut dyn Iterator<Item = ::exr::error::Result<f32>>| -> ::exr::error::UnitResult {
+                    for (px, v) in row.iter_mut().zip(values) {
+                        let v = v?;
+                        for &k in channel_slots {
+                            px[k] = v;
+                        }
+                    }
+                    Ok(())
+                };
+                match header.channels.list[loc.channel].sample_type {
+                    SampleType::F16 => put(&mut line.read_samples::<half::f16>().map(|v| v.map(|v| v.to_f32())))?,
+                    SampleType::F32 => put(&mut line.read_samples::<f32>())?,
+                    SampleType::U32 => put(&mut line.read_samples::<u32>().map(|v| v.map(|v| v as f32)))?,
+                }
+            }
+            Ok(())
+        })
+        .map_err(|e| line_error.take().unwrap_or_else(|| map_err(path, e)))?;
+    Ok(data)
 }
 
 /// Checks that every chunk the offset tables list lies wholly inside the file, so that a

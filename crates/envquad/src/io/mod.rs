@@ -180,10 +180,32 @@ pub struct LoadedImage {
 /// extension names a format its contents do not have; [`Error::Unsupported`] for
 /// other formats or unsupported features; [`Error::InvalidInput`] for NaN/Inf pixels under
 /// [`NonFinitePolicy::Error`]. Every message names the file.
+///
+/// A PFM file's pixel rows are read from the file straight into the image (peak memory:
+/// the image); other formats are read whole first, as [`read_image_bytes`] needs.
 pub fn read_image(path: &Path, opts: &ReadOptions) -> Result<LoadedImage> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    use std::io::Read;
+    let io = |e| Error::io(path, e);
+    let mut file = std::fs::File::open(path).map_err(io)?;
+    let len = file.metadata().map_err(io)?.len();
+    let mut bytes = Vec::new();
+    (&mut file).take(HEAD_BYTES).read_to_end(&mut bytes).map_err(io)?;
+    if (bytes.len() as u64) < len && detect_format(&bytes, path)? == FileFormat::Pfm {
+        // A header that does not end within the first bytes is left to the whole-file
+        // decoder, which gives the same errors for a bad one.
+        if let Ok(header) = pfm::parse_header(&bytes, path) {
+            drop(bytes);
+            let (image, meta) = pfm::read_rows(file, len, &header, path)?;
+            return finish(path, image, meta, opts.nonfinite);
+        }
+    }
+    bytes.reserve_exact(usize::try_from(len).unwrap_or(0).saturating_sub(bytes.len()));
+    file.read_to_end(&mut bytes).map_err(io)?;
     read_image_bytes(&bytes, path, opts)
 }
+
+/// How much of a file [`read_image`] reads to find its format and, for PFM, its header.
+const HEAD_BYTES: u64 = 4096;
 
 /// Like [`read_image`], for a file's contents already in memory; `name` is used in error
 /// messages and to tell a wrong-magic file from an unknown format.

@@ -15,8 +15,20 @@ use super::{check_dimensions, check_writable, write_atomically, FileFormat, Imag
 /// Longest header token accepted (digits of a size or the scale).
 const MAX_TOKEN_LEN: usize = 64;
 
-/// Decodes a PFM file's bytes into RGB rows top first (before the shared post-processing).
-pub(crate) fn decode(bytes: &[u8], path: &Path) -> Result<(RgbImage, ImageMeta)> {
+/// What a PFM header says: channels (3 or 1), size, scale, and where the pixel data starts.
+pub(crate) struct PfmHeader {
+    channels: usize,
+    width: usize,
+    height: usize,
+    scale: f64,
+    /// Offset of the first pixel byte in the file.
+    pub(crate) data_start: usize,
+}
+
+/// Parses the header at the start of `bytes` (the whole file, or a prefix of it: a header
+/// parsed from a prefix is the same as from the whole file, since every token ends before
+/// the prefix does) and checks the size.
+pub(crate) fn parse_header(bytes: &[u8], path: &Path) -> Result<PfmHeader> {
     let channels = match bytes.get(..2) {
         Some(b"PF") => 3usize,
         Some(b"Pf") => 1,
@@ -53,47 +65,91 @@ pub(crate) fn decode(bytes: &[u8], path: &Path) -> Result<(RgbImage, ImageMeta)>
         .filter(|s: &f64| s.is_finite() && *s != 0.0)
         .ok_or_else(|| Error::format(path, format!("bad PFM header: scale {scale_text:?} is not a non-zero number")))?;
     // Exactly one whitespace byte separates the scale from the data.
-    let data = &bytes[pos + 1..];
+    let data_start = pos + 1;
     check_dimensions(path, width, height)?;
-    let (width, height) = (width as usize, height as usize);
-    let expected = width as u64 * height as u64 * channels as u64 * 4;
-    if (data.len() as u64) < expected {
-        return Err(Error::format(
-            path,
-            format!(
-                "truncated: a {width}x{height} {} PFM needs {expected} bytes of pixel data, the file has {}",
-                if channels == 3 { "RGB" } else { "gray" },
-                data.len()
-            ),
-        ));
-    }
-    if data.len() as u64 > expected {
-        return Err(Error::format(
-            path,
-            format!("{} unexpected bytes after the {expected} bytes of pixel data of a {width}x{height} PFM", data.len() as u64 - expected),
-        ));
-    }
-    let little_endian = scale < 0.0;
-    let factor = scale.abs() as f32;
-    let value = |i: usize| {
-        let b: [u8; 4] = data[4 * i..4 * i + 4].try_into().unwrap();
-        let v = if little_endian { f32::from_le_bytes(b) } else { f32::from_be_bytes(b) };
-        if factor != 1.0 {
-            v * factor
-        } else {
-            v
+    Ok(PfmHeader { channels, width: width as usize, height: height as usize, scale, data_start })
+}
+
+impl PfmHeader {
+    /// Refuses `data_len` bytes of pixel data unless it is exactly what the size needs.
+    fn check_data_len(&self, data_len: u64, path: &Path) -> Result<()> {
+        let (width, height, channels) = (self.width, self.height, self.channels);
+        let expected = width as u64 * height as u64 * channels as u64 * 4;
+        if data_len < expected {
+            return Err(Error::format(
+                path,
+                format!(
+                    "truncated: a {width}x{height} {} PFM needs {expected} bytes of pixel data, the file has {}",
+                    if channels == 3 { "RGB" } else { "gray" },
+                    data_len
+                ),
+            ));
         }
-    };
+        if data_len > expected {
+            return Err(Error::format(
+                path,
+                format!("{} unexpected bytes after the {expected} bytes of pixel data of a {width}x{height} PFM", data_len - expected),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Converts one file row (`width * channels` floats) into an image row.
+    fn convert_row(&self, data: &[u8], row: &mut [[f32; 3]]) {
+        let little_endian = self.scale < 0.0;
+        let factor = self.scale.abs() as f32;
+        let value = |i: usize| {
+            let b: [u8; 4] = data[4 * i..4 * i + 4].try_into().unwrap();
+            let v = if little_endian { f32::from_le_bytes(b) } else { f32::from_be_bytes(b) };
+            if factor != 1.0 {
+                v * factor
+            } else {
+                v
+            }
+        };
+        let channels = self.channels;
+        for (x, px) in row.iter_mut().enumerate() {
+            let i = x * channels;
+            *px = if channels == 3 { [value(i), value(i + 1), value(i + 2)] } else { [value(i); 3] };
+        }
+    }
+
+    fn meta(&self) -> ImageMeta {
+        ImageMeta::new(FileFormat::Pfm, if self.channels == 3 { "RGB" } else { "Y" })
+    }
+}
+
+/// Decodes a PFM file's bytes into RGB rows top first (before the shared post-processing).
+pub(crate) fn decode(bytes: &[u8], path: &Path) -> Result<(RgbImage, ImageMeta)> {
+    let header = parse_header(bytes, path)?;
+    let data = &bytes[header.data_start..];
+    header.check_data_len(data.len() as u64, path)?;
+    let (width, height) = (header.width, header.height);
+    let row_bytes = width * header.channels * 4;
     let mut image = RgbImage::new(width, height);
-    for y in 0..height {
+    for (y, row) in image.data.chunks_exact_mut(width).enumerate() {
         let file_row = height - 1 - y;
-        for x in 0..width {
-            let i = (file_row * width + x) * channels;
-            *image.get_mut(x, y) = if channels == 3 { [value(i), value(i + 1), value(i + 2)] } else { [value(i); 3] };
-        }
+        header.convert_row(&data[file_row * row_bytes..(file_row + 1) * row_bytes], row);
     }
-    let meta = ImageMeta::new(FileFormat::Pfm, if channels == 3 { "RGB" } else { "Y" });
-    Ok((image, meta))
+    Ok((image, header.meta()))
+}
+
+/// [`decode`] for a file whose `header` was parsed from its first bytes: the pixel rows are
+/// read one at a time from `file` (`file_len` bytes in all) straight into the image, so
+/// the file's bytes are never all in memory at once.
+pub(crate) fn read_rows(mut file: std::fs::File, file_len: u64, header: &PfmHeader, path: &Path) -> Result<(RgbImage, ImageMeta)> {
+    use std::io::{BufReader, Read, Seek, SeekFrom};
+    header.check_data_len(file_len.saturating_sub(header.data_start as u64), path)?;
+    file.seek(SeekFrom::Start(header.data_start as u64)).map_err(|e| Error::io(path, e))?;
+    let (width, height) = (header.width, header.height);
+    let mut reader = BufReader::with_capacity(1 << 20, file);
+    let mut buf = vec![0u8; width * header.channels * 4];
+    let mut image = RgbImage::new(width, height);
+    for row in image.data.chunks_exact_mut(width).rev() {
+        reader.read_exact(&mut buf).map_err(|e| Error::io(path, e))?;
+        header.convert_row(&buf, row);
+    }
+    Ok((image, header.meta()))
 }
 
 /// Writes `image` as a little-endian RGB PFM (scale `-1`), rows bottom to top as the format
