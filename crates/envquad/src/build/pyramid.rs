@@ -295,6 +295,7 @@ impl<'a> PixelField<'a> {
         }
     }
 
+    /// The leaf side: 4 pixels, 8 above 4 Mi pixels.
     fn leaf_size(&self) -> u32 {
         if self.map.width() * self.map.height() > (1 << 22) {
             8
@@ -303,21 +304,35 @@ impl<'a> PixelField<'a> {
         }
     }
 
-    fn build_tree(&mut self) {
+    /// A side longer than this is halved: the leaf side, and 1.5× the leaf side (12) for the
+    /// 8-pixel leaves of maps above 4 Mi pixels. Halving while longer than 8 made 4–5-pixel
+    /// leaves (4× the nodes) on every such map whose sides are not near 8·2^k — all 50 MP
+    /// lat-long sizes (10000 / 2^11 ≈ 4.9) — and the nodes cost more memory than the
+    /// image; with 12 the leaves are 6–12 pixels, exactly 8 at 8·2^k (8192×4096), so the
+    /// tree there and on all smaller maps is unchanged.
+    fn split_above(&self) -> u32 {
         let leaf = self.leaf_size();
+        if leaf == 8 {
+            12
+        } else {
+            leaf
+        }
+    }
+
+    fn build_tree(&mut self) {
+        let split = self.split_above();
         let (w, h) = (self.map.width() as u32, self.map.height() as u32);
         let blank = |x0, y0, x1, y1| Node { center: Vec3::ZERO, cos_r: -1.0, sin_r: 0.0, x0, y0, x1, y1, first_child: 0, child_count: 0, valid: false };
         // Breadth-first layout: children always follow their parent, so a reverse sweep is bottom-up.
-        // About 4/3 as many nodes as leaves.
-        let mut nodes = Vec::with_capacity((w as usize * h as usize / (leaf * leaf) as usize + 1) * 4 / 3 + 16);
+        let mut nodes = Vec::with_capacity(tree_node_count(w, h, split));
         nodes.push(blank(0, 0, w, h));
         let mut i = 0;
-        // A side of `len` pixels from `a`: halved while longer than a leaf.
-        let halves = |a: u32, len: u32| if len > leaf { ([(a, a + len / 2), (a + len / 2, a + len)], 2) } else { ([(a, a + len), (0, 0)], 1) };
+        // A side of `len` pixels from `a`: halved while longer than `split`.
+        let halves = |a: u32, len: u32| if len > split { ([(a, a + len / 2), (a + len / 2, a + len)], 2) } else { ([(a, a + len), (0, 0)], 1) };
         while i < nodes.len() {
             let n = nodes[i];
             let (nw, nh) = (n.x1 - n.x0, n.y1 - n.y0);
-            if nw > leaf || nh > leaf {
+            if nw > split || nh > split {
                 let ((xs, nx), (ys, ny)) = (halves(n.x0, nw), halves(n.y0, nh));
                 nodes[i].first_child = nodes.len() as u32;
                 nodes[i].child_count = (nx * ny) as u8;
@@ -426,6 +441,29 @@ fn set_cap(n: &mut Node, center: Vec3, r: f64) {
     }
 }
 
+/// The number of nodes [`PixelField`]'s tree has for a `w`×`h` map whose sides are halved
+/// while longer than `split` (so that the node vector is allocated once, at its size).
+fn tree_node_count(w: u32, h: u32, split: u32) -> usize {
+    fn count(w: u32, h: u32, split: u32, memo: &mut std::collections::HashMap<(u32, u32), usize>) -> usize {
+        if w <= split && h <= split {
+            return 1;
+        }
+        if let Some(&n) = memo.get(&(w, h)) {
+            return n;
+        }
+        let sides = |len: u32| if len > split { vec![len / 2, len - len / 2] } else { vec![len] };
+        let mut n = 1;
+        for &ch in &sides(h) {
+            for &cw in &sides(w) {
+                n += count(cw, ch, split, memo);
+            }
+        }
+        memo.insert((w, h), n);
+        n
+    }
+    count(w, h, split, &mut std::collections::HashMap::new())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -466,6 +504,35 @@ mod tests {
                 }
             }
             assert!(checked >= 3, "{checked} nodes");
+        }
+    }
+
+    /// The node vector is allocated at the tree's size ([`tree_node_count`]), on maps whose
+    /// sides are and are not 4·2^k.
+    #[test]
+    fn node_count_is_exact() {
+        for (w, h) in [(64, 32), (100, 50), (37, 23), (1000, 500)] {
+            let map = EnvMap::new(RgbImage::from_data(w, h, vec![[1.0; 3]; w * h]), Projection::LatLong);
+            let field = PixelField::new(&map, Norm::Luminance);
+            assert_eq!(field.nodes.len(), tree_node_count(w as u32, h as u32, 4), "{w}x{h}");
+            assert_eq!(field.nodes.capacity(), field.nodes.len(), "{w}x{h}");
+        }
+    }
+
+    /// Above 4 Mi pixels the node count follows the pixel count instead of jumping 4× at
+    /// sizes away from 8·2^k: leaves are 6–12 pixels wide, the tree at 8192×4096 is the one
+    /// that halving to 8-pixel leaves made, and every 50 MP size has fewer nodes than
+    /// 8192×4096 has per pixel. (Halving while longer than 8 gave 3.50 M nodes at 9216×4608
+    /// and 10240×5120 against 0.87 M at 8192×4096.)
+    #[test]
+    fn large_map_node_counts_do_not_jump() {
+        let base = tree_node_count(8192, 4096, 12);
+        assert_eq!(base, tree_node_count(8192, 4096, 8));
+        assert_eq!(tree_node_count(9216, 4608, 8), 3_495_253, "the old rule");
+        let per_pixel = base as f64 / (8192.0 * 4096.0);
+        for (w, h) in [(8000u32, 4000u32), (8400, 4200), (8704, 4352), (9216, 4608), (9728, 4864), (10000, 5000), (10240, 5120), (16384, 8192)] {
+            let n = tree_node_count(w, h, 12) as f64 / (w as f64 * h as f64);
+            assert!(n <= per_pixel * 1.05, "{w}x{h}: {n} nodes a pixel against {per_pixel} at 8192x4096");
         }
     }
 }
