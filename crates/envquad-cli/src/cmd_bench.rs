@@ -51,6 +51,14 @@ fn peak_rss_bytes() -> Option<u64> {
     Some(kb * 1024)
 }
 
+/// Resident set size of this process in bytes (Linux `VmRSS`), if known.
+fn rss_bytes() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmRSS:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
 /// Resets the peak RSS counter (Linux ≥ 4.0); false where unsupported.
 fn reset_peak_rss() -> bool {
     std::fs::write("/proc/self/clear_refs", "5").is_ok()
@@ -144,6 +152,10 @@ fn run_in_pool(a: BenchArgs) -> Result<()> {
         let big = upsampled_with_sun(&maps[0]);
         let image_bytes = big.image.size_bytes() as f64;
         let reset = reset_peak_rss();
+        // What the process holds besides the large map and its build (the loaded maps, a
+        // 50 MP first map among them, the program): left out of the figure, which is the
+        // large map plus the build's working memory.
+        let before = rss_bytes().map(|b| b as f64);
         let p = BuildParams { n: 256, ..Default::default() };
         let (t, out) = time_builds(&big, &p, a.repeat.min(3))?;
         let peak = peak_rss_bytes().map(|b| b as f64);
@@ -160,13 +172,17 @@ fn run_in_pool(a: BenchArgs) -> Result<()> {
             count(&out, "cell_evaluations"),
             count(&out, "ownership_moves"),
         );
-        match (peak, reset) {
-            (Some(pk), true) => println!(
-                "\npeak memory during the 8192x4096 build: {:.0} MiB = {:.2}× the float RGB image ({:.0} MiB, which it includes)",
-                pk / 1048576.0,
-                pk / image_bytes,
-                image_bytes / 1048576.0
-            ),
+        match (peak, before, reset) {
+            (Some(pk), Some(before), true) => {
+                let build = image_bytes + (pk - before).max(0.0);
+                println!(
+                    "\npeak memory during the 8192x4096 build: {:.0} MiB = {:.2}× the float RGB image ({:.0} MiB, which it includes; the {:.0} MiB the process held besides that map are not counted)",
+                    build / 1048576.0,
+                    build / image_bytes,
+                    image_bytes / 1048576.0,
+                    (before - image_bytes).max(0.0) / 1048576.0
+                )
+            }
             _ => println!("\npeak memory: not measurable on this system"),
         }
         drop(big);

@@ -284,8 +284,10 @@ pub fn check_map_holds(map: &EnvMap, total: &Moments, n: usize, flag: &str) -> R
     })
 }
 
-/// The large benchmark map of `envquad bench` and `envquad compare --large`: `map` upsampled ×8 (nearest) to 8192×4096 plus a sun disc of
-/// 0.5° diameter whose radiance is 10⁵ times the map's mean luminance.
+/// The large benchmark map of `envquad bench` and `envquad compare --large`: `map` resampled
+/// (nearest; ×8 for a 1024×512 map) to 8192×4096 plus a sun disc of 0.5° diameter whose
+/// radiance is 10⁵ times the map's mean luminance. Its name says how it was resampled
+/// ([`resampling_label`]).
 pub fn upsampled_with_sun(map: &EnvMap) -> EnvMap {
     use rayon::prelude::*;
     let (w, h) = (8192usize, 4096usize);
@@ -305,8 +307,17 @@ pub fn upsampled_with_sun(map: &EnvMap) -> EnvMap {
         }
     });
     let mut m = EnvMap::new(img, envquad::envmap::Projection::LatLong);
-    m.source.file = format!("{} ×8 + 0.5° sun", map.source.file);
+    m.source.file = format!("{} {} + 0.5° sun", map.source.file, resampling_label(sw, sh, w, h));
     m
+}
+
+/// How a `sw`×`sh` map became `w`×`h`: `×k` where it was upsampled by a whole factor `k`,
+/// otherwise `resampled from SWxSH` (a 10000×5000 map is downsampled, not "×8").
+pub fn resampling_label(sw: usize, sh: usize, w: usize, h: usize) -> String {
+    match (w.checked_rem(sw), h.checked_rem(sh)) {
+        (Some(0), Some(0)) if w / sw == h / sh => format!("×{}", w / sw),
+        _ => format!("resampled from {sw}x{sh}"),
+    }
 }
 
 /// A CSV field (RFC 4180): quoted, with quotes doubled, when it holds a comma, a quote or a
@@ -368,6 +379,17 @@ pub fn loglog_slope(points: &[(f64, f64)]) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    /// The large benchmark map is named by how it was made: "×8" from a 1024×512 map, not
+    /// from a 10000×5000 one, which is downsampled.
+    #[test]
+    fn resampling_label_says_how_the_map_was_made() {
+        assert_eq!(super::resampling_label(1024, 512, 8192, 4096), "×8");
+        assert_eq!(super::resampling_label(2048, 1024, 8192, 4096), "×4");
+        assert_eq!(super::resampling_label(10000, 5000, 8192, 4096), "resampled from 10000x5000");
+        assert_eq!(super::resampling_label(1000, 500, 8192, 4096), "resampled from 1000x500");
+        assert_eq!(super::resampling_label(1024, 1024, 8192, 4096), "resampled from 1024x1024");
+    }
+
     #[test]
     fn csv_fields_are_quoted_only_when_needed() {
         assert_eq!(super::csv_field("maps/a.hdr"), "maps/a.hdr");
