@@ -139,6 +139,12 @@ pub fn run(a: BuildArgs) -> Result<()> {
         }
         return Ok(());
     }
+    let mut outputs: Vec<(&str, &Path)> = vec![("-o", &a.output)];
+    if let Some(h) = &a.history {
+        outputs.push(("--history", h));
+    }
+    let inputs: Vec<(&str, &Path)> = map.iter().map(|&m| ("the map", m)).collect();
+    check_outputs(&inputs, &outputs)?;
     let summary = build_one(&a, &params, map, &a.output, a.history.as_deref(), show_progress(a.quiet))?;
     if !a.quiet {
         println!("{summary}");
@@ -165,16 +171,11 @@ fn params(a: &BuildArgs, method: Method) -> BuildParams {
 }
 
 /// Builds the rule of one map (the embedded one for `None`) and writes it to `output` (and
-/// its history to `history`), both or neither; a progress bar on stderr when `bar`. Returns
-/// the summary to print: what was written, its max weight and decentration, and a note when
-/// the iteration cap was reached.
+/// its history to `history`), both or neither; a progress bar on stderr when `bar`. The
+/// caller has checked the outputs against the inputs ([`check_outputs`], or the batch's
+/// plan). Returns the summary to print: what was written, its max weight and decentration,
+/// and a note when the iteration cap was reached.
 pub(crate) fn build_one(a: &BuildArgs, params: &BuildParams, map: Option<&Path>, output: &Path, history: Option<&Path>, bar: bool) -> Result<String> {
-    let mut outputs: Vec<(&str, &Path)> = vec![("-o", output)];
-    if let Some(h) = history {
-        outputs.push(("--history", h));
-    }
-    let inputs: Vec<(&str, &Path)> = map.iter().map(|&m| ("the map", m)).collect();
-    check_outputs(&inputs, &outputs)?;
     let env = load_map(map, &a.map_opts)?;
     let bar = bar.then(|| {
         let b = indicatif::ProgressBar::new(a.n as u64);

@@ -4,7 +4,7 @@
 //! from the input to the file as written: an .hdr's is read back (RGBE keeps 8 bits of
 //! mantissa), a .png preview has none.
 
-use crate::common::{check_outputs, load_map, MapOptions, ProjectionParser};
+use crate::common::{check_outputs, has_extension, load_map, MapOptions, ProjectionParser};
 use clap::Args;
 use envquad::envmap::{min_output_width, ConvertOptions, EnvMap, Projection};
 use envquad::io::{ReadOptions, MAX_PIXELS};
@@ -51,14 +51,13 @@ fn run_in_pool(a: ConvertArgs) -> Result<()> {
     // mirror-ball maps read back without --projection.
     envquad::envmap::write_map(&a.output, &out)?;
     let written = format!("wrote {} ({} {}x{}{frame})", a.output.display(), a.to.name(), out.width(), out.height());
-    let ext = a.output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    if ext.as_deref() == Some("png") {
+    if has_extension(&a.output, "png") {
         // 8-bit sRGB of the tone-mapped pixels: it has no ∫ L dω to compare.
         println!("{written}; a tone-mapped 8-bit preview (exposure 0), not a radiance map: no ∫ L dω");
         return Ok(());
     }
     let t0 = map.total_rgb();
-    let (t1, of_file) = if matches!(ext.as_deref(), Some("hdr") | Some("pic")) {
+    let (t1, of_file) = if has_extension(&a.output, "hdr") || has_extension(&a.output, "pic") {
         // RGBE keeps 8 bits of mantissa per pixel: the file's total is not the one in memory.
         // It is read back as every subcommand reads it (Radiance decoding), the input and the
         // result dropped first so that no more memory is held than for the conversion.

@@ -184,27 +184,37 @@ fn path_identity(p: &Path) -> Option<PathBuf> {
     std::fs::canonicalize(dir).ok().map(|d| d.join(name))
 }
 
-/// True when `a` and `b` name the same file: the same [`path_identity`], or (on Unix) the
-/// same device and inode, which also catches hard links.
-fn same_file(a: &Path, b: &Path) -> bool {
-    if let (Some(x), Some(y)) = (path_identity(a), path_identity(b)) {
-        if x == y {
-            return true;
-        }
+/// What tells whether two paths name the same file: the [`path_identity`] and, on Unix, the
+/// device and inode (which also catch hard links).
+struct FileId {
+    path: Option<PathBuf>,
+    inode: Option<(u64, u64)>,
+}
+
+impl FileId {
+    fn of(p: &Path) -> FileId {
+        #[cfg(unix)]
+        let inode = {
+            use std::os::unix::fs::MetadataExt;
+            std::fs::metadata(p).ok().map(|m| (m.dev(), m.ino()))
+        };
+        #[cfg(not(unix))]
+        let inode = None;
+        FileId { path: path_identity(p), inode }
     }
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::MetadataExt;
-        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
-            return x.dev() == y.dev() && x.ino() == y.ino();
+
+    /// True when both name the same file: the same path identity, or the same device and inode.
+    fn same(&self, other: &FileId) -> bool {
+        fn known_and_equal<T: PartialEq>(a: &Option<T>, b: &Option<T>) -> bool {
+            matches!((a, b), (Some(x), Some(y)) if x == y)
         }
+        known_and_equal(&self.path, &other.path) || known_and_equal(&self.inode, &other.inode)
     }
-    false
 }
 
 /// The files a many-map command reads (`envquad build MAP… -o FOLDER/`), so that each of
-/// thousands of outputs is checked against all of them at once: by [`path_identity`] and, on
-/// Unix, by device and inode (hard links), as [`check_outputs`] does pair by pair.
+/// thousands of outputs is checked against all of them at once, by the [`FileId`]s
+/// [`check_outputs`] compares pair by pair.
 pub struct InputFiles<'a> {
     by_path: std::collections::HashMap<PathBuf, &'a Path>,
     by_inode: std::collections::HashMap<(u64, u64), &'a Path>,
@@ -214,13 +224,12 @@ impl<'a> InputFiles<'a> {
     pub fn new(inputs: impl IntoIterator<Item = &'a Path>) -> Self {
         let (mut by_path, mut by_inode) = (std::collections::HashMap::new(), std::collections::HashMap::new());
         for p in inputs {
-            if let Some(id) = path_identity(p) {
-                by_path.insert(id, p);
+            let id = FileId::of(p);
+            if let Some(path) = id.path {
+                by_path.insert(path, p);
             }
-            #[cfg(unix)]
-            if let Ok(m) = std::fs::metadata(p) {
-                use std::os::unix::fs::MetadataExt;
-                by_inode.insert((m.dev(), m.ino()), p);
+            if let Some(inode) = id.inode {
+                by_inode.insert(inode, p);
             }
         }
         InputFiles { by_path, by_inode }
@@ -229,12 +238,8 @@ impl<'a> InputFiles<'a> {
     /// Refuses `out` (named `what` on the command line) when it is one of the inputs, and an
     /// output location [`envquad::io::check_output_path`] refuses.
     pub fn check_output(&self, what: &str, out: &Path) -> Result<()> {
-        let mut input = path_identity(out).and_then(|id| self.by_path.get(&id).copied());
-        #[cfg(unix)]
-        if input.is_none() {
-            use std::os::unix::fs::MetadataExt;
-            input = std::fs::metadata(out).ok().and_then(|m| self.by_inode.get(&(m.dev(), m.ino())).copied());
-        }
+        let id = FileId::of(out);
+        let input = id.path.and_then(|p| self.by_path.get(&p).copied()).or_else(|| id.inode.and_then(|i| self.by_inode.get(&i).copied()));
         if let Some(input) = input {
             return Err(Error::invalid_argument(format!(
                 "{what} {}: that file is also an input (the map {}); choose another output path",
@@ -257,17 +262,21 @@ impl<'a> InputFiles<'a> {
 /// [`Error::InvalidArgument`] naming the path (exit status 2) and the location errors of
 /// `check_output_path` (exit status 5).
 pub fn check_outputs(inputs: &[(&str, &Path)], outputs: &[(&str, &Path)]) -> Result<()> {
-    for (i, (what, out)) in outputs.iter().enumerate() {
-        if let Some((input, _)) = inputs.iter().find(|(_, p)| same_file(p, out)) {
+    let input_ids: Vec<FileId> = inputs.iter().map(|(_, p)| FileId::of(p)).collect();
+    let output_ids: Vec<FileId> = outputs.iter().map(|(_, p)| FileId::of(p)).collect();
+    for (i, ((what, out), id)) in outputs.iter().zip(&output_ids).enumerate() {
+        if let Some(k) = input_ids.iter().position(|x| x.same(id)) {
             return Err(Error::invalid_argument(format!(
-                "{what} {}: that file is also an input ({input}); choose another output path",
-                out.display()
+                "{what} {}: that file is also an input ({}); choose another output path",
+                out.display(),
+                inputs[k].0
             )));
         }
-        if let Some((other, _)) = outputs[..i].iter().find(|(_, p)| same_file(p, out)) {
+        if let Some(k) = output_ids[..i].iter().position(|x| x.same(id)) {
             return Err(Error::invalid_argument(format!(
-                "{what} {}: {other} writes to the same file; choose another output path",
-                out.display()
+                "{what} {}: {} writes to the same file; choose another output path",
+                out.display(),
+                outputs[k].0
             )));
         }
     }

@@ -67,17 +67,8 @@ pub fn check_rule_fits_map(set: &RuleSet, width: usize, height: usize, context: 
 /// it; [`Error::Io`] naming `name` when the OpenEXR encoder fails (as [`crate::io::write_exr`]
 /// reports it).
 pub fn embedded_rule_exr_bytes(image: &RgbImage, projection: Projection, set: &RuleSet, name: &Path) -> Result<Vec<u8>> {
-    if image.width == 0 || image.height == 0 {
-        return Err(Error::invalid_argument(format!("cannot embed a rule in a zero-sized image ({}x{}) for {}", image.width, image.height, name.display())));
-    }
-    if image.width.checked_mul(image.height) != Some(image.data.len()) {
-        return Err(Error::invalid_argument(format!(
-            "cannot embed a rule in a {}x{} image that holds {} pixels for {}",
-            image.width,
-            image.height,
-            image.data.len(),
-            name.display()
-        )));
+    if let Some(what) = crate::io::unencodable(image) {
+        return Err(Error::invalid_argument(format!("cannot embed a rule in {what} for {}", name.display())));
     }
     let json = ascii_json(set);
     let text = Text::new_or_none(&json).expect("ASCII text is valid EXR text");

@@ -329,24 +329,24 @@ fn finish(path: &Path, mut image: RgbImage, mut meta: ImageMeta, policy: NonFini
 /// Refuses to write an image with no pixels (no format here can hold one that reads back),
 /// or one whose pixel vector is not `width × height` long (the fields are public).
 pub(crate) fn check_writable(path: &Path, image: &RgbImage) -> Result<()> {
-    if image.width == 0 || image.height == 0 {
-        return Err(Error::invalid_argument(format!(
-            "cannot write a zero-sized image ({}x{}) to {}",
-            image.width,
-            image.height,
-            path.display()
-        )));
+    match unencodable(image) {
+        Some(what) => Err(Error::invalid_argument(format!("cannot write {what} to {}", path.display()))),
+        None => Ok(()),
     }
-    if image.width.checked_mul(image.height) != Some(image.data.len()) {
-        return Err(Error::invalid_argument(format!(
-            "cannot write a {}x{} image that holds {} pixels to {}",
-            image.width,
-            image.height,
-            image.data.len(),
-            path.display()
-        )));
+}
+
+/// What no encoder here can take, as the words for an error ("a zero-sized image (0x4)",
+/// "a 8x4 image that holds 31 pixels"): an image with no pixels or whose pixel vector is not
+/// `width × height` long; `None` for one that can be encoded.
+pub(crate) fn unencodable(image: &RgbImage) -> Option<String> {
+    let (w, h, n) = (image.width, image.height, image.data.len());
+    if w == 0 || h == 0 {
+        Some(format!("a zero-sized image ({w}x{h})"))
+    } else if w.checked_mul(h) != Some(n) {
+        Some(format!("a {w}x{h} image that holds {n} pixels"))
+    } else {
+        None
     }
-    Ok(())
 }
 
 #[cfg(test)]
