@@ -11,7 +11,7 @@
 
 use crate::cmd_build::{build_one, BuildArgs};
 use crate::common::{count, show_progress, EMBEDDED_MAP_NAME};
-use envquad::build::BuildParams;
+use envquad::construct::BuildParams;
 use envquad::{Error, Result};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};

@@ -6,7 +6,7 @@
 
 use crate::common::{check_map_holds, check_outputs, load_embedded, loglog_slope, time_build, time_builds, upsampled_with_sun, write_text, MapOptions};
 use clap::Args;
-use envquad::build::{BuildParams, Method, Schedule, Steering};
+use envquad::construct::{BuildParams, Method, Schedule, Steering};
 use envquad::envmap::EnvMap;
 use envquad::envmap::Projection;
 use envquad::{Error, Result};
@@ -39,7 +39,7 @@ pub struct BenchArgs {
     pub map_opts: MapOptions,
 }
 
-fn stat(out: &envquad::build::BuildOutput, k: &str) -> f64 {
+fn stat(out: &envquad::construct::BuildOutput, k: &str) -> f64 {
     out.rules.stats.get(k).and_then(|v| v.as_f64()).unwrap_or(f64::NAN)
 }
 
@@ -74,7 +74,7 @@ const LARGEST_N: usize = 3000;
 /// which upsamples the first map as lat-long — a first map in another projection.
 fn check_maps(maps: &[EnvMap], large: bool) -> Result<()> {
     for map in maps {
-        let total = envquad::build::PixelField::new(map, Default::default()).total;
+        let total = envquad::construct::PixelField::new(map, Default::default()).total;
         check_map_holds(map, &total, LARGEST_N, "bench")?;
     }
     if let Some(first) = maps.first().filter(|m| large && m.projection != Projection::LatLong) {
@@ -196,7 +196,7 @@ fn run_in_pool(a: BenchArgs) -> Result<()> {
 }
 
 /// An integer statistic of a build, or "-" where the method does not report it.
-fn count(out: &envquad::build::BuildOutput, key: &str) -> String {
+fn count(out: &envquad::construct::BuildOutput, key: &str) -> String {
     out.rules.stats.get(key).map(|v| v.to_string()).unwrap_or_else(|| "-".into())
 }
 
@@ -211,7 +211,7 @@ fn figure3(maps: &[EnvMap], max_n: usize, csv: &std::path::Path) -> Result<()> {
     println!("\n| map | method | slope of log max‖B‖ vs log N | max ratio max‖B‖ / max(mean, heaviest pixel) | seconds (all N) |");
     println!("|---|---|---|---|---|");
     for map in maps {
-        let lit = envquad::build::PixelField::new(map, Default::default()).total.lit_pixels as usize;
+        let lit = envquad::construct::PixelField::new(map, Default::default()).total.lit_pixels as usize;
         for method in [Method::Lloyd, Method::Incremental] {
             let (mut points, mut worst, mut total) = (Vec::new(), 0.0f64, 0.0);
             for &n in ns.iter().filter(|&&n| n <= lit) {

@@ -3,7 +3,7 @@
 
 use crate::common::{check_outputs, load_map, show_progress, MapOptions};
 use clap::Args;
-use envquad::build::{build, BuildOutput, BuildParams, HistoryRow, Method, Norm, Progress, Schedule, Steering};
+use envquad::construct::{build, BuildOutput, BuildParams, HistoryRow, Method, Norm, Progress, Schedule, Steering};
 use envquad::{Error, Result};
 use std::path::{Path, PathBuf};
 

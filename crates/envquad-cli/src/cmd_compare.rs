@@ -9,7 +9,7 @@
 use crate::common::{check_map_holds, check_outputs, csv_field, load_embedded, loglog_slope, time_build, upsampled_with_sun, write_text, MapOptions};
 use crate::figure6::{render_jobs, tabulate, Job};
 use clap::Args;
-use envquad::build::{BuildParams, HistoryRow, Method};
+use envquad::construct::{BuildParams, HistoryRow, Method};
 use envquad::envmap::EnvMap;
 use envquad::eval::{evaluate, EvalOptions, RuleMetrics};
 use envquad::plot::{Plot, Scale, Series, Style};
@@ -176,7 +176,7 @@ pub fn run(a: CompareArgs) -> Result<()> {
     }
     let mut lit_pixels = Vec::new();
     for map in &maps {
-        let total = envquad::build::PixelField::new(map, Default::default()).total;
+        let total = envquad::construct::PixelField::new(map, Default::default()).total;
         // The smallest N: a black map, or one where no N fits, would give empty tables.
         check_map_holds(map, &total, ns[0], "-n (its smallest N)")?;
         if let Some((_, n)) = figure5 {
@@ -448,7 +448,7 @@ fn prepare_scenes(specs: &[SceneSpec], (width, height): (usize, usize)) -> Resul
             Some(p) => envquad::envmap::load(p, &Default::default())?,
             None => load_embedded(&MapOptions::default())?,
         };
-        check_map_holds(&map, &envquad::build::PixelField::new(&map, Default::default()).total, FIGURE6_N, "--render")?;
+        check_map_holds(&map, &envquad::construct::PixelField::new(&map, Default::default()).total, FIGURE6_N, "--render")?;
         let (mesh, mesh_name) = match mesh_path {
             Some(p) => {
                 let mut mesh = load_mesh(p)?;

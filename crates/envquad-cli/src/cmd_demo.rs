@@ -10,7 +10,7 @@ use crate::cmd_render::say;
 use crate::figure6::{render_jobs, tabulate, Job};
 use crate::common::{load_embedded, write_text, MapOptions};
 use clap::Args;
-use envquad::build::{build, BuildParams, Method};
+use envquad::construct::{build, BuildParams, Method};
 use envquad::envmap::EnvMap;
 use envquad::render::figure::{compose, resize, Panel};
 use envquad::render::{auto_exposure_stops, Background, RenderMethod, RenderSettings, SceneAccel};

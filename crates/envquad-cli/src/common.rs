@@ -2,7 +2,7 @@
 
 use clap::Args;
 use envquad::envmap::{self, EnvMap, LoadOptions, Projection, SourceInfo};
-use envquad::build::{build, BuildOutput, BuildParams, Moments};
+use envquad::construct::{build, BuildOutput, BuildParams, Moments};
 use envquad::io::{NonFinitePolicy, ReadOptions, RgbeConvention};
 use envquad::rule::{RuleSet, RuleSource};
 use envquad::sphere::{UpAxis, WorldFromEnv};
@@ -298,11 +298,11 @@ pub fn check_exposure(exposure: Option<f32>) -> Result<()> {
 /// Refuses, before any output, a map on which `n` lights cannot be built — a black map, or
 /// fewer lit pixels than `n` — with the error `envquad build` gives (naming the map), the
 /// second prefixed by the flag that asked for `n`. `total` is the map's
-/// [`envquad::build::PixelField`] totals (default norm), computed once by the caller for
+/// [`envquad::construct::PixelField`] totals (default norm), computed once by the caller for
 /// all its checks.
 pub fn check_map_holds(map: &EnvMap, total: &Moments, n: usize, flag: &str) -> Result<()> {
     let p = BuildParams { n, ..Default::default() };
-    envquad::build::check_counts(map, &p, total.mass, total.lit_pixels).map_err(|e| match e {
+    envquad::construct::check_counts(map, &p, total.mass, total.lit_pixels).map_err(|e| match e {
         Error::InvalidInput { context, message } if total.mass > 0.0 => Error::invalid_input(context, format!("{flag}: {message}")),
         other => other,
     })

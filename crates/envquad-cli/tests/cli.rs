@@ -8,13 +8,7 @@ use common::*;
 use std::path::PathBuf;
 
 fn shared(rel: &str) -> Option<PathBuf> {
-    let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data")).join(rel);
-    if p.exists() {
-        Some(p)
-    } else {
-        eprintln!("skipping: {} not found (needs ../shared)", p.display());
-        None
-    }
+    envquad_testdata::shared_path(rel)
 }
 
 #[test]

@@ -36,11 +36,8 @@ fn a_folder_of_maps_gives_the_rules_of_single_builds_whatever_the_jobs() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let mut maps = vec![patch_map(d, "a.pfm", 3), patch_map(d, "b.pfm", 30), patch_map(d, "c.pfm", 58)];
-    let real = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/hdri/forest_slope_1k.hdr");
-    if real.exists() {
+    if let Some(real) = envquad_testdata::shared_path("hdri/forest_slope_1k.hdr") {
         maps.push(real);
-    } else {
-        eprintln!("skipping the real map: ../shared/data/hdri/forest_slope_1k.hdr is not there (a clone without ../shared)");
     }
     let stems: Vec<String> = maps.iter().map(|m| m.file_stem().unwrap().to_string_lossy().into_owned()).collect();
     // Single builds, each on all threads.

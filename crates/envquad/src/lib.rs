@@ -13,7 +13,7 @@
 //! - [`image`], [`io`]: plain RGB images and the file formats.
 //! - [`envmap`]: [`envmap::EnvMap`], projections and their exact per-pixel solid angles.
 //! - [`rule`]: [`rule::RuleSet`] and the versioned JSON rule file.
-//! - [`build`]: rule construction by Lloyd relaxation with exact Voronoi cell integrals.
+//! - [`construct`]: rule construction — the paper's methods, the exact Voronoi engine, the peers.
 //! - [`viz`]: pictures of rules over their maps; [`plot`]: line plots (SVG and PNG) of measurements.
 //! - [`export`]: rules as light sets for Mitsuba 3, pbrt-v4, Blender, USD, glTF, three.js, CSV; maps carrying their rule.
 //! - [`scene`]: triangle meshes (OBJ, PLY), transforms, camera, the TOML scene file.
@@ -35,7 +35,7 @@
 //! direction).
 #![warn(missing_docs)]
 
-pub mod build;
+pub mod construct;
 pub mod envmap;
 pub mod error;
 pub mod eval;

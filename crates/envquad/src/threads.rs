@@ -3,7 +3,7 @@
 use crate::error::{Error, Result};
 
 /// Runs `f` on a local rayon pool of `threads` workers, or on the current pool for `None`.
-/// `Some(0)` is refused with the message `envquad::build` gives (rayon would read it as
+/// `Some(0)` is refused with the message `envquad::construct` gives (rayon would read it as
 /// "all cores", so that `--threads 0` meant something else in each subcommand).
 pub fn with_threads<R: Send>(threads: Option<usize>, f: impl FnOnce() -> R + Send) -> Result<R> {
     match threads {

@@ -2,7 +2,7 @@
 //! passes from arrays): every case is a typed error naming the data and the problem, never a
 //! panic and never NaN in the output.
 
-use envquad::build::{build, BuildParams, Method, Norm};
+use envquad::construct::{build, BuildParams, Method, Norm};
 use envquad::envmap::{EnvMap, Projection};
 use envquad::eval::{evaluate, EvalOptions};
 use envquad::image::RgbImage;

@@ -2,7 +2,7 @@
 
 mod common;
 
-use envquad::build::{build, BuildParams, Method, PixelField};
+use envquad::construct::{build, BuildParams, Method, PixelField};
 use envquad::sphere::Vec3;
 
 fn check_against_oracle(map: &envquad::envmap::EnvMap, params: &BuildParams) {
@@ -61,10 +61,10 @@ fn synthetic_map_with_rotation_matches_oracle() {
 #[test]
 fn coarse_steering_on_a_1k_map_gives_exact_weights_and_an_equal_rule() {
     let Some(map) = common::load_hdri("st_fagans_interior_1k.hdr") else { return };
-    let coarse = BuildParams { n: 128, steering: envquad::build::Steering::Coarse, ..Default::default() };
+    let coarse = BuildParams { n: 128, steering: envquad::construct::Steering::Coarse, ..Default::default() };
     check_against_oracle(&map, &coarse);
     let ratio = |p: &BuildParams| build(&map, p, None).unwrap().rules.stats["max_weight_ratio"].as_f64().unwrap();
-    let (rc, re) = (ratio(&coarse), ratio(&BuildParams { steering: envquad::build::Steering::Exact, ..coarse.clone() }));
+    let (rc, re) = (ratio(&coarse), ratio(&BuildParams { steering: envquad::construct::Steering::Exact, ..coarse.clone() }));
     eprintln!("st_fagans N = 128: max weight ratio coarse {rc}, exact {re}");
     assert!(rc <= 1.15 * re, "coarse steering {rc} against exact {re}");
 }
@@ -74,7 +74,7 @@ fn coarse_steering_on_a_large_map_still_gives_exact_weights() {
     // Above 4 Mi pixels the insertions relax on coarse cells; the final weights must still be
     // exact, and the rule about as good as with exact relaxation throughout.
     let w = 2912;
-    assert!(w * w / 2 > envquad::build::incremental::COARSE_STEERING_MIN_PIXELS);
+    assert!(w * w / 2 > envquad::construct::kollig_keller::incremental::COARSE_STEERING_MIN_PIXELS);
     let sun = Vec3::new(-0.4, 0.5, 0.77).normalized();
     let mut map = common::synthetic(w, |d| {
         let sky = 0.3 + 0.7 * d.y.max(0.0) as f32;
@@ -92,7 +92,7 @@ fn coarse_steering_on_a_large_map_still_gives_exact_weights() {
         assert_eq!(out.rules.stats["converged"], true);
         out.rules.stats["max_weight_ratio"].as_f64().unwrap()
     };
-    let (rc, re) = (ratio(&coarse), ratio(&BuildParams { steering: envquad::build::Steering::Exact, ..coarse.clone() }));
+    let (rc, re) = (ratio(&coarse), ratio(&BuildParams { steering: envquad::construct::Steering::Exact, ..coarse.clone() }));
     eprintln!("max weight ratio at N = 96: coarse steering {rc}, exact {re}");
     assert!(rc < 3.0 && rc <= 1.5 * re, "max weight ratio: coarse steering {rc}, exact {re}");
 }

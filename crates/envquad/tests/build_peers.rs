@@ -4,7 +4,7 @@
 
 mod common;
 
-use envquad::build::{build, BuildParams, Method};
+use envquad::construct::{build, BuildParams, Method};
 use envquad::envmap::{EnvMap, Projection};
 use envquad::image::RgbImage;
 use envquad::rule::RuleSet;

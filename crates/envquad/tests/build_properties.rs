@@ -3,7 +3,7 @@
 
 mod common;
 
-use envquad::build::{build, BuildParams, Method, PixelField};
+use envquad::construct::{build, BuildParams, Method, PixelField};
 use envquad::envmap::EnvMap;
 use envquad::rule::Rule;
 use envquad::sphere::{angle_between, UpAxis, Vec3, WorldFromEnv};
@@ -102,7 +102,7 @@ fn constant_map_gives_near_equal_weights() {
 #[test]
 fn rotating_the_map_rotates_the_rule() {
     let Some(map) = common::load_hdri("venice_sunset_1k.hdr") else { return };
-    for schedule in [envquad::build::Schedule::Fixed, envquad::build::Schedule::Scaled] {
+    for schedule in [envquad::construct::Schedule::Fixed, envquad::construct::Schedule::Scaled] {
         rotated_rule_is_the_rule_rotated(&map, &BuildParams { n: 24, schedule, ..Default::default() });
     }
 }
@@ -125,7 +125,7 @@ fn rotated_rule_is_the_rule_rotated(map: &envquad::envmap::EnvMap, p: &BuildPara
 
 #[test]
 fn halvings_steer_the_first_half_from_n_128_and_the_rule_still_meets_theta_t() {
-    use envquad::build::steering_levels::HALVINGS_MIN_N;
+    use envquad::construct::kollig_keller::steering_levels::HALVINGS_MIN_N;
     let Some(map) = common::load_hdri("forest_slope_1k.hdr") else { return };
     let p = BuildParams { n: HALVINGS_MIN_N, ..Default::default() };
     let out = build(&map, &p, None).unwrap();
@@ -148,7 +148,7 @@ fn halvings_steer_the_first_half_from_n_128_and_the_rule_still_meets_theta_t() {
     }
     // θ_T = 1.01° here: halvings of 256 pixels a row and coarser stop at their pixel size.
     assert!(above_theta > 0, "no halving stopped above θ_T");
-    let exact = build(&map, &BuildParams { steering: envquad::build::Steering::Exact, ..p.clone() }, None).unwrap();
+    let exact = build(&map, &BuildParams { steering: envquad::construct::Steering::Exact, ..p.clone() }, None).unwrap();
     assert_eq!(exact.rules.stats["steering_levels"], 0);
     let (a, b) = (out.rules.stats["max_weight_ratio"].as_f64().unwrap(), exact.rules.stats["max_weight_ratio"].as_f64().unwrap());
     eprintln!("max-weight ratio with halvings {a}, without {b}");
@@ -160,7 +160,7 @@ fn halvings_steer_the_first_half_from_n_128_and_the_rule_still_meets_theta_t() {
 #[test]
 fn rotating_the_map_rotates_the_rule_steered_on_halvings() {
     let Some(map) = common::load_hdri("venice_sunset_1k.hdr") else { return };
-    rotated_rule_is_the_rule_rotated(&map, &BuildParams { n: envquad::build::steering_levels::HALVINGS_MIN_N, ..Default::default() });
+    rotated_rule_is_the_rule_rotated(&map, &BuildParams { n: envquad::construct::kollig_keller::steering_levels::HALVINGS_MIN_N, ..Default::default() });
 }
 
 #[test]
@@ -169,7 +169,7 @@ fn coarse_steering_rotates_the_rule_to_well_within_the_tolerance() {
     // relaxation is continuous: the rule of a rotated map is the rotated rule up to where the
     // final exact iterations stop (measured 2e-4 rad at N = 24; θ_T is 4e-2 rad).
     let Some(map) = common::load_hdri("venice_sunset_1k.hdr") else { return };
-    let p = BuildParams { n: 24, steering: envquad::build::Steering::Coarse, ..Default::default() };
+    let p = BuildParams { n: 24, steering: envquad::construct::Steering::Coarse, ..Default::default() };
     let a = build(&map, &p, None).unwrap();
     let mut rotated = map.clone();
     rotated.world_from_env = WorldFromEnv::new(UpAxis::Y, 90.0);
@@ -280,10 +280,10 @@ fn scaled_schedule_meets_theta_t_with_less_work() {
     // exact pass still brings every decentration to θ_T, with fewer Lloyd steps in all (moves
     // between insertions plus whole-cell evaluations; measured 6 200 vs 8 600 here).
     let Some(map) = common::load_hdri("rooitou_park_1k.hdr") else { return };
-    let fixed = BuildParams { n: 128, schedule: envquad::build::Schedule::Fixed, ..Default::default() };
-    let scaled = BuildParams { schedule: envquad::build::Schedule::Scaled, ..fixed.clone() };
+    let fixed = BuildParams { n: 128, schedule: envquad::construct::Schedule::Fixed, ..Default::default() };
+    let scaled = BuildParams { schedule: envquad::construct::Schedule::Scaled, ..fixed.clone() };
     let (a, b) = (build(&map, &fixed, None).unwrap(), build(&map, &scaled, None).unwrap());
-    let work = |o: &envquad::build::BuildOutput| o.rules.stats["cell_evaluations"].as_u64().unwrap() + o.rules.stats["ownership_moves"].as_u64().unwrap();
+    let work = |o: &envquad::construct::BuildOutput| o.rules.stats["cell_evaluations"].as_u64().unwrap() + o.rules.stats["ownership_moves"].as_u64().unwrap();
     eprintln!("moves + cell evaluations: fixed {}, scaled {}", work(&a), work(&b));
     assert!(work(&b) < work(&a), "scaled {} vs fixed {}", work(&b), work(&a));
     assert_eq!(b.rules.stats["converged"], true);
@@ -300,7 +300,7 @@ fn no_light_is_left_with_an_empty_cell_beside_a_sun() {
     // Splits beside a sun a few pixels wide can leave a direction in a gap between pixel
     // centres: an empty cell, weight 0, that Lloyd never moves. Before the final revival
     // these builds kept 1 (rooitou_park) and 2 (immenstadter_horn, rooitou_park exact) of them.
-    use envquad::build::Steering;
+    use envquad::construct::Steering;
     for (name, steering) in [("rooitou_park_1k.hdr", Steering::Auto), ("rooitou_park_1k.hdr", Steering::Exact), ("immenstadter_horn_1k.hdr", Steering::Auto)] {
         let Some(map) = common::load_hdri(name) else { return };
         let p = BuildParams { n: 128, steering, ..Default::default() };

@@ -11,13 +11,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 fn hdri_dir() -> Option<PathBuf> {
-    let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/hdri"));
-    if p.is_dir() {
-        Some(p)
-    } else {
-        eprintln!("skipping: {} not found", p.display());
-        None
-    }
+    envquad_testdata::shared_path("hdri")
 }
 
 fn hdris() -> Vec<PathBuf> {

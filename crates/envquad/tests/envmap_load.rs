@@ -9,13 +9,7 @@ use envquad::Error;
 use std::path::{Path, PathBuf};
 
 fn shared(rel: &str) -> Option<PathBuf> {
-    let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data")).join(rel);
-    if p.is_file() {
-        Some(p)
-    } else {
-        eprintln!("skipping: {} not found", p.display());
-        None
-    }
+    envquad_testdata::shared_path(rel)
 }
 
 fn opts(projection: Option<Projection>) -> LoadOptions {

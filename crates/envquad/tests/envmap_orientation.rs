@@ -11,13 +11,7 @@ use envquad::sphere::{angle_between, Vec3};
 use std::path::{Path, PathBuf};
 
 fn data(name: &str) -> Option<PathBuf> {
-    let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/projections")).join(name);
-    if p.is_file() {
-        Some(p)
-    } else {
-        eprintln!("skipping: {} not found", p.display());
-        None
-    }
+    envquad_testdata::shared_path(&format!("projections/{name}"))
 }
 
 fn load_default(p: &Path) -> EnvMap {

@@ -3,7 +3,7 @@
 
 mod common;
 
-use envquad::build::{build, BuildParams, Method, Norm, PixelField};
+use envquad::construct::{build, BuildParams, Method, Norm, PixelField};
 use envquad::eval::irradiance::exact_irradiance;
 use envquad::eval::{evaluate, EvalOptions};
 use envquad::sphere::{spherical_fibonacci, Vec3, WorldFromEnv};

@@ -11,13 +11,7 @@ use envquad::Error;
 use exr::prelude::*;
 
 fn shared_data() -> Option<PathBuf> {
-    let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data"));
-    if p.is_dir() {
-        Some(p)
-    } else {
-        eprintln!("skipping: shared data folder {} not found", p.display());
-        None
-    }
+    envquad_testdata::shared_path("")
 }
 
 fn fixture(name: &str) -> PathBuf {

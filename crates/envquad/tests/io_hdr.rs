@@ -8,13 +8,7 @@ use envquad::io::{read_image, read_image_bytes, write_hdr, FileFormat, ReadOptio
 use envquad::Error;
 
 fn shared_data() -> Option<PathBuf> {
-    let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data"));
-    if p.is_dir() {
-        Some(p)
-    } else {
-        eprintln!("skipping: shared data folder {} not found", p.display());
-        None
-    }
+    envquad_testdata::shared_path("")
 }
 
 const MAPS: [&str; 13] = [

@@ -3,7 +3,7 @@
 #[path = "render_helpers.rs"]
 mod helpers;
 
-use envquad::build::{build, BuildParams, Method};
+use envquad::construct::{build, BuildParams, Method};
 use envquad::render::{Background, QuadratureLighting, RenderSettings, RqmcLighting, RqmcSampling};
 use helpers::*;
 

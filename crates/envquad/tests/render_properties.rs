@@ -4,7 +4,7 @@
 #[path = "render_helpers.rs"]
 mod helpers;
 
-use envquad::build::{build, BuildParams, Method};
+use envquad::construct::{build, BuildParams, Method};
 use envquad::render::{
     make_lighting, render, Background, DirectLighting, QuadratureLighting, RenderMethod, RenderSettings, RqmcLighting, RqmcSampling, SceneAccel,
 };

@@ -10,7 +10,7 @@ mod common;
 #[path = "render_helpers.rs"]
 mod helpers;
 
-use envquad::build::{build, BuildParams};
+use envquad::construct::{build, BuildParams};
 use envquad::render::{Background, QuadratureLighting, RenderSettings, RqmcLighting, RqmcSampling};
 use envquad::scene::Scene;
 use envquad::sphere::Vec3;

@@ -94,7 +94,7 @@ impl EnvMap {
     /// A map from an image, **unchecked**: for data already known to be good (the file
     /// readers' output, a resampling or halving of a good map, a test's synthetic map). The
     /// image's size must fit the projection and every pixel must be finite and
-    /// non-negative, but nothing here looks. [`crate::build::build`] and
+    /// non-negative, but nothing here looks. [`crate::construct::build`] and
     /// [`crate::eval::evaluate`] refuse a map whose size does not fit or whose total is not
     /// finite; a negative pixel is summed in as it is, and [`EnvMap::radiance`] panics on a
     /// zero-sized map. Data from outside envquad (an array, a binding) belongs in

@@ -7,7 +7,7 @@
 //! horizon great circle crosses are opened, down to single pixels. The result is the
 //! per-pixel sum up to rounding (tested against the brute-force sum).
 
-use crate::build::PixelField;
+use crate::construct::PixelField;
 use crate::sphere::Vec3;
 
 /// `Σ_p w_p max(0, n·d_p)` over every pixel of `field` (in `field`'s norm).

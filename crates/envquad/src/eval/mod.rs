@@ -17,7 +17,7 @@
 
 pub mod irradiance;
 
-use crate::build::{Norm, PixelField};
+use crate::construct::{Norm, PixelField};
 use crate::envmap::EnvMap;
 use crate::error::{Error, Result};
 use crate::rule::{Rule, RuleSet};
@@ -118,7 +118,7 @@ fn evaluate_in_pool(map: &EnvMap, set: &RuleSet, opts: &EvalOptions) -> Result<E
     let t0 = std::time::Instant::now();
     let norm = set.method.get("norm").and_then(|v| v.as_str()).and_then(Norm::parse).unwrap_or_default();
     let field = PixelField::new(map, norm);
-    crate::build::check_finite_total(map, field.total.energy_rgb)?;
+    crate::construct::check_finite_total(map, field.total.energy_rgb)?;
     let lum_field_own;
     let lum_field = if norm == Norm::Luminance {
         &field
@@ -168,7 +168,7 @@ fn rule_metrics(label: String, rule: &Rule, field: &PixelField, norm: Norm, tota
     let (mut max_dec, mut deviation) = (None, None);
     if voronoi && n > 0 {
         let dirs: Vec<Vec3> = rule.lights.iter().map(|l| l.direction).collect();
-        let cells = crate::build::exact_cells(field, &dirs);
+        let cells = crate::construct::exact_cells(field, &dirs);
         let mut dec = 0.0f64;
         let mut dev = 0.0f64;
         for ((l, cell), &d) in rule.lights.iter().zip(&cells).zip(&dirs) {

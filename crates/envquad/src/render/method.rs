@@ -1,7 +1,7 @@
 //! The rendering methods of `envquad render` and the estimators they stand for.
 
 use super::lighting::{DirectLighting, QuadratureLighting, QuadratureMode, RqmcLighting, RqmcSampling};
-use crate::build::{build, BuildParams, Method};
+use crate::construct::{build, BuildParams, Method};
 use crate::envmap::EnvMap;
 use crate::error::{Error, Result};
 use crate::rule::RuleSet;

@@ -53,7 +53,7 @@ pub fn write_rule_file(path: &Path, set: &RuleSet) -> Result<()> {
     crate::io::write_atomically(path, |w| w.write_all(text.as_bytes()))
 }
 
-/// The method names a rule file may record (`method.name`): the builders of `envquad::build`.
+/// The method names a rule file may record (`method.name`): the builders of `envquad::construct`.
 pub const METHOD_NAMES: [&str; 5] = ["incremental", "lloyd", "interleaved", "median-cut", "variance-min"];
 
 /// Relative tolerance of `Σ weight = total` per channel: the sums of up to millions of

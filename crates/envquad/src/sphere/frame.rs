@@ -79,6 +79,14 @@ pub fn sample_cone_uniform(axis: Vec3, alpha_rad: f64, u1: f64, u2: f64) -> Vec3
     f.to_world(Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t)).normalized()
 }
 
+/// A direction uniformly distributed on the sphere, from two draws of `rng` (z first, then φ).
+pub fn uniform_sphere(rng: &mut crate::random::Pcg32) -> Vec3 {
+    let z = 1.0 - 2.0 * rng.next_f64();
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    let phi = 2.0 * std::f64::consts::PI * rng.next_f64();
+    Vec3::new(r * phi.cos(), z, r * phi.sin())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -11,7 +11,7 @@ mod rotation;
 mod vec3;
 
 pub use fibonacci::spherical_fibonacci;
-pub use frame::{angle_between, exp_map, log_map, sample_cone_uniform, Frame};
+pub use frame::{angle_between, exp_map, log_map, sample_cone_uniform, uniform_sphere, Frame};
 pub use latlong::{direction_from_uv, uv_from_direction, theta_phi_from_direction};
 pub use rotation::{same_angle_deg, UpAxis, WorldFromEnv};
 pub use vec3::Vec3;

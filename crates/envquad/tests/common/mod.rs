@@ -2,7 +2,7 @@
 //! brute-force Voronoi oracle.
 #![allow(dead_code)]
 
-use envquad::build::PixelField;
+use envquad::construct::PixelField;
 use envquad::envmap::{EnvMap, Projection};
 use envquad::image::RgbImage;
 use envquad::sphere::Vec3;
@@ -10,13 +10,7 @@ use std::path::PathBuf;
 
 /// `../shared/data` next to the checkout, or `None` (the caller prints a skip message).
 pub fn shared_data() -> Option<PathBuf> {
-    let p = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data"));
-    if p.is_dir() {
-        Some(p)
-    } else {
-        eprintln!("skipping: shared data not found at {} (tests on real maps need ../shared)", p.display());
-        None
-    }
+    envquad_testdata::shared_path("")
 }
 
 /// Loads a shared lat-long .hdr map by file name.

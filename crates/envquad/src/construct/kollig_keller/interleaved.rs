@@ -12,11 +12,11 @@
 //! 5. The separate weights `B_{j,i}` and the composite weights `B̃_{j,i}` from the final
 //!    directions — step 8.
 
-use super::incremental::relax_incremental;
-use super::output::{assemble, make_rule, rule_stats};
-use super::pyramid::PixelField;
-use super::relax::Relaxer;
-use super::{BuildOutput, BuildParams, HistoryRow, Progress};
+use crate::construct::kollig_keller::incremental::relax_incremental;
+use crate::construct::output::{assemble, make_rule, rule_stats};
+use crate::construct::voronoi::pyramid::PixelField;
+use crate::construct::voronoi::relax::Relaxer;
+use crate::construct::{BuildOutput, BuildParams, HistoryRow, Progress};
 use crate::error::Result;
 use crate::random::Pcg32;
 use crate::sphere::{sample_cone_uniform, Vec3};

@@ -34,9 +34,9 @@
 //! builds with a full scan (`VERIFY_WALKS`) and 600 walked Lloyd steps with brute force.
 
 use super::traversal::{sort_row, Change, Traversal};
-use crate::build::cap_rows::{wrapped_runs, Columns, PolarCap};
-use crate::build::cell::Cap;
-use crate::build::latlong_tables::LatLongTables;
+use crate::construct::voronoi::cap_rows::{wrapped_runs, Columns, PolarCap};
+use crate::construct::voronoi::cell::Cap;
+use crate::construct::voronoi::latlong_tables::LatLongTables;
 use crate::sphere::{Vec3, WorldFromEnv};
 
 /// Slack on `cos θ` of the latitude ranges below: far above the rounding of the vertices, far

@@ -1,22 +1,14 @@
 //! Plain Lloyd relaxation from random directions (Kollig & Keller §3, first algorithm):
 //! the baseline whose max weight decays only like O(N^{-1/2}) (their Figure 3).
 
-use super::output::{assemble, make_rule, rule_stats};
-use super::pyramid::PixelField;
-use super::relax::Relaxer;
-use super::{BuildOutput, BuildParams, HistoryRow, Progress};
+use crate::construct::output::{assemble, make_rule, rule_stats};
+use crate::construct::voronoi::pyramid::PixelField;
+use crate::construct::voronoi::relax::Relaxer;
+use crate::construct::{BuildOutput, BuildParams, HistoryRow, Progress};
 use crate::error::Result;
 use crate::random::Pcg32;
-use crate::sphere::Vec3;
+use crate::sphere::{uniform_sphere, Vec3};
 use serde_json::json;
-
-/// A direction uniformly distributed on the sphere.
-pub(crate) fn uniform_sphere(rng: &mut Pcg32) -> Vec3 {
-    let z = 1.0 - 2.0 * rng.next_f64();
-    let r = (1.0 - z * z).max(0.0).sqrt();
-    let phi = 2.0 * std::f64::consts::PI * rng.next_f64();
-    Vec3::new(r * phi.cos(), z, r * phi.sin())
-}
 
 pub(crate) fn build_lloyd(field: &PixelField, p: &BuildParams, progress: Option<&(dyn Fn(Progress) + Sync)>) -> Result<BuildOutput> {
     let theta = p.threshold_rad();

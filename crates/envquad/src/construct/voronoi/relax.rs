@@ -4,10 +4,10 @@
 //! neighbourhood of a change (after an insertion); or, on an [`Ownership`], one direction at
 //! a time with the cells' sums kept exact under each move (Gauss–Seidel).
 
-use super::cell::{cell_shape, integrate_cell, Cell, PolygonEdges, Scratch, Shape};
-use super::pyramid::PixelField;
-use super::ownership::{Move, Ownership};
-use super::site_grid::SiteGrid;
+use crate::construct::voronoi::cell::{cell_shape, integrate_cell, Cell, PolygonEdges, Scratch, Shape};
+use crate::construct::voronoi::pyramid::PixelField;
+use crate::construct::voronoi::ownership::{Move, Ownership};
+use crate::construct::voronoi::site_grid::SiteGrid;
 use crate::sphere::{angle_between, Vec3};
 use rayon::prelude::*;
 use std::collections::BTreeSet;
@@ -167,7 +167,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
 
     /// Recomputes site `i`'s exact cell with every moment: the same cell (the same bits in
     /// every sum a lean one has, see [`integrate_cell`]) plus the radiance-weighted moments
-    /// that place a split ([`super::incremental::split_directions`]). A coarse cell already
+    /// that place a split ([`crate::construct::kollig_keller::incremental::split_directions`]). A coarse cell already
     /// has them and is left as it is.
     pub fn make_full(&mut self, i: usize) {
         if !self.coarse {
@@ -365,7 +365,7 @@ impl<'f, 'm> Relaxer<'f, 'm> {
     /// holding the cell, as every site's bisector bounds it) when that polygon lies within
     /// about `reach` of the site, else of its polygon among all sites; that polygon's edges go
     /// to `poly` (empty without one).
-    fn bound_among(&mut self, i: usize, planes: &[u32], reach: f64, poly: &mut PolygonEdges) -> Option<super::cell::Cap> {
+    fn bound_among(&mut self, i: usize, planes: &[u32], reach: f64, poly: &mut PolygonEdges) -> Option<crate::construct::voronoi::cell::Cap> {
         let half = (2.0 * reach).min(std::f64::consts::FRAC_PI_2 - 1e-3);
         let quick = BUFFERS.with(|b| {
             let scratch = &mut b.borrow_mut().scratch;

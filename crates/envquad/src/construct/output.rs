@@ -1,9 +1,9 @@
 //! Turning relaxed directions and their exact cells into rule-file data.
 
-use super::cell::Cell;
-use super::pyramid::{Moments, PixelField};
+use crate::construct::voronoi::cell::Cell;
+use crate::construct::voronoi::pyramid::{Moments, PixelField};
 use crate::envmap::EnvMap;
-use super::BuildParams;
+use crate::construct::BuildParams;
 use crate::rule::{Light, Rule, RuleSet, RuleSource};
 use crate::sphere::{angle_between, Vec3};
 use rayon::prelude::*;
@@ -66,18 +66,18 @@ pub(crate) fn method_of(p: &BuildParams) -> Map<String, Value> {
     let mut m = Map::new();
     m.insert("name".into(), json!(p.method.name()));
     m.insert("n".into(), json!(p.n));
-    m.insert("m".into(), json!(if p.method == super::Method::Interleaved { p.m } else { 1 }));
+    m.insert("m".into(), json!(if p.method == crate::construct::Method::Interleaved { p.m } else { 1 }));
     m.insert("threshold_deg".into(), json!(p.threshold_rad().to_degrees()));
     m.insert("seed".into(), json!(p.seed));
     m.insert("max_iterations".into(), json!(p.max_iterations));
     m.insert("norm".into(), json!(p.norm.name()));
     // Steering and schedule shape the Lloyd steps between insertions: only the incremental
     // and interleaved schemes have them (docs/FORMAT.md).
-    if matches!(p.method, super::Method::Incremental | super::Method::Interleaved) {
+    if matches!(p.method, crate::construct::Method::Incremental | crate::construct::Method::Interleaved) {
         m.insert("steering".into(), json!(p.steering.name()));
         m.insert("schedule".into(), json!(p.schedule.name()));
     }
-    if p.method == super::Method::Interleaved {
+    if p.method == crate::construct::Method::Interleaved {
         m.insert("rounds".into(), json!(p.interleave_rounds));
         m.insert("alpha_rad".into(), json!(p.interleave_alpha_rad));
     }
@@ -95,7 +95,7 @@ pub(crate) fn rule_stats(field: &PixelField, cells: &[Cell], decentration: &[f64
 /// The weight statistics of [`rule_stats`] for any partition (Voronoi cells or regions):
 /// max ‖B‖, mean, the heaviest pixel's ‖L‖ dω, the ratio max ‖B‖ / max(Σ‖B‖/N, heaviest
 /// pixel), empty cells.
-pub(crate) fn weight_stats<'a>(norm: super::Norm, cells: impl Iterator<Item = &'a Moments>, heaviest_pixel: f64) -> Map<String, Value> {
+pub(crate) fn weight_stats<'a>(norm: crate::construct::Norm, cells: impl Iterator<Item = &'a Moments>, heaviest_pixel: f64) -> Map<String, Value> {
     let mut weights = Vec::new();
     let mut empty = 0usize;
     for m in cells {

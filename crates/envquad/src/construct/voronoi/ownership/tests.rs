@@ -1,8 +1,8 @@
 //! Tests of the ownership: owners and sums against brute force after every kind of move.
 
-use super::super::lloyd::uniform_sphere;
-use super::super::norm::Norm;
-use super::super::relax::Relaxer;
+use crate::sphere::uniform_sphere;
+use crate::construct::norm::Norm;
+use crate::construct::voronoi::relax::Relaxer;
 use super::*;
 use crate::envmap::{EnvMap, Projection};
 use crate::image::RgbImage;
@@ -122,18 +122,14 @@ fn owners_and_moments_match_brute_force_after_every_move() {
 /// Skipped without ../shared.
 #[test]
 fn walked_moves_of_real_builds_miss_nothing() {
-    let dir = std::path::PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/hdri"));
-    if !dir.is_dir() {
-        eprintln!("skipping: shared maps not found at {} (tests on real maps need ../shared)", dir.display());
-        return;
-    }
+    let Some(dir) = envquad_testdata::shared_path("hdri") else { return };
     walk::VERIFY_WALKS.store(true, std::sync::atomic::Ordering::Relaxed);
     for (name, n, rot) in [("forest_slope_1k.hdr", 1000, WorldFromEnv::default()), ("rooitou_park_1k.hdr", 2000, WorldFromEnv::new(UpAxis::Y, 33.0))] {
         let img = crate::io::read_image(&dir.join(name), &Default::default()).expect("shared map loads");
         let mut map = EnvMap::new(img.image, Projection::LatLong);
         map.world_from_env = rot;
-        let params = crate::build::BuildParams { n, threads: Some(1), ..Default::default() };
-        let out = crate::build::build(&map, &params, None).expect("the build succeeds");
+        let params = crate::construct::BuildParams { n, threads: Some(1), ..Default::default() };
+        let out = crate::construct::build(&map, &params, None).expect("the build succeeds");
         assert_eq!(out.rules.rules[0].lights.len(), n, "{name}");
     }
     walk::VERIFY_WALKS.store(false, std::sync::atomic::Ordering::Relaxed);

@@ -16,11 +16,12 @@
 //! Maps in another projection are resampled to lat-long first (energy-preserving, see
 //! [`crate::envmap::convert`]) at about the same pixel count; the rule records it.
 
-use super::latlong_tables::LatLongTables;
-use super::output::{cone_angles_deg, method_of, source_of, weight_stats};
-use super::pyramid::Moments;
-use super::sat::SummedAreaTable;
-use super::{check_counts, median_cut, variance_min, BuildOutput, BuildParams, Method};
+use crate::construct::voronoi::latlong_tables::LatLongTables;
+use crate::construct::output::{cone_angles_deg, method_of, source_of, weight_stats};
+use crate::construct::voronoi::pyramid::Moments;
+use crate::construct::peers::sat::SummedAreaTable;
+use crate::construct::peers::{median_cut, variance_min};
+use crate::construct::{check_counts, BuildOutput, BuildParams, Method};
 use crate::envmap::{convert, EnvMap, Projection};
 use crate::error::Result;
 use crate::rule::{Light, Rule, RuleSet};
@@ -183,7 +184,7 @@ pub(crate) fn split_regions(s: &dyn Splitter, whole: Rect, n: usize) -> Vec<Rect
 }
 
 /// The exact moments of each rectangle, pixel by pixel in row-major order.
-fn integrate(map: &EnvMap, tables: &LatLongTables, regions: &[Rect], norm: super::Norm) -> Vec<Moments> {
+fn integrate(map: &EnvMap, tables: &LatLongTables, regions: &[Rect], norm: crate::construct::Norm) -> Vec<Moments> {
     let w = map.width();
     let rot = map.world_from_env;
     regions
@@ -234,7 +235,7 @@ pub(crate) fn build_by_regions(map: &EnvMap, p: &BuildParams) -> Result<BuildOut
     for m in &moments {
         total.add(m);
     }
-    super::check_finite_total(map, total.energy_rgb)?;
+    crate::construct::check_finite_total(map, total.energy_rgb)?;
     let directions: Vec<_> = moments
         .iter()
         .zip(&regions)

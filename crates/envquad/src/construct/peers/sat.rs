@@ -1,5 +1,5 @@
 //! Summed-area tables over a pixel grid (Crow 1984), for the region-splitting peers
-//! ([`super::median_cut`], [`super::variance_min`]).
+//! ([`crate::construct::peers::median_cut`], [`crate::construct::peers::variance_min`]).
 //!
 //! Sums are accumulated in `f64` (`u32` for pixel counts), so a rectangle's sum is exact up
 //! to the rounding of the four corner values — no integer truncation of radiance, the

@@ -15,8 +15,8 @@
 //! against to the cell's own edges (plus any bisector passing within 1e-9 of a vertex) and
 //! prunes every node whose cap misses the polygon's bounding cap.
 
-use super::polygon::{clip_cell, reach_cos, Polygon};
-use super::pyramid::{Moments, Node, PixelField};
+use crate::construct::voronoi::polygon::{clip_cell, reach_cos, Polygon};
+use crate::construct::voronoi::pyramid::{Moments, Node, PixelField};
 use crate::sphere::Vec3;
 
 /// A cell's integrals.
@@ -321,8 +321,8 @@ pub(crate) fn integrate_cell<const FULL: bool>(field: &PixelField, sites: &[Vec3
 
 #[cfg(test)]
 mod tests {
-    use super::super::lloyd::uniform_sphere;
-    use super::super::norm::Norm;
+    use crate::sphere::uniform_sphere;
+    use crate::construct::norm::Norm;
     use super::*;
     use crate::envmap::{EnvMap, Projection};
     use crate::image::RgbImage;

@@ -110,7 +110,7 @@ pub(crate) fn last_steered_on(pixels: &[usize], level: usize, target: usize) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::build::{Norm, PixelField};
+    use crate::construct::{Norm, PixelField};
 
     #[test]
     fn halving_keeps_every_blocks_energy() {

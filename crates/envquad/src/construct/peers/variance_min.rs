@@ -15,8 +15,8 @@
 //! For any `N` (the poster splits every region once per level, `2^k` lights) the rectangle
 //! of largest variance is cut next. Cuts leave a lit pixel on each side.
 
-use super::regions::{Axis, Grid, LitCounts, Rect, Splitter};
-use super::sat::SummedAreaTable;
+use crate::construct::peers::regions::{Axis, Grid, LitCounts, Rect, Splitter};
+use crate::construct::peers::sat::SummedAreaTable;
 use std::f64::consts::PI;
 
 /// The variance-minimization [`Splitter`].

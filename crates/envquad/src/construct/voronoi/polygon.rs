@@ -5,7 +5,7 @@
 //! (Sutherland–Hodgman on great circles). If no edge of the starting square survives, the
 //! cell lies inside the square, hence inside the cap, and the surviving edges are exactly the
 //! cell's bounding bisectors. The polygon decides which bisectors a pixel must be tested
-//! against; the per-pixel test itself stays the oracle's comparison (see [`super::cell`]).
+//! against; the per-pixel test itself stays the oracle's comparison (see [`crate::construct::voronoi::cell`]).
 
 use crate::sphere::{Frame, Vec3};
 
@@ -55,7 +55,7 @@ pub(crate) fn clip_cell(s: Vec3, candidates: &[u32], cand_dirs: &[Vec3], half_rh
 /// bisector to reach `poly`. With every vertex `v` within `R` of `s`, a `t` farther than
 /// `R + acos(cos R − 1e-8)` has `v·s − v·t ≥ 1e-8` at every vertex: clipping by it changes nothing
 /// (every vertex stays on the positive side, so `clip` would copy them bit for bit), and its unit
-/// bisector normal has `v·n ≥ 5e-9` there, above the 1e-9 that [`super::cell::cell_shape`]
+/// bisector normal has `v·n ≥ 5e-9` there, above the 1e-9 that [`crate::construct::voronoi::cell::cell_shape`]
 /// counts as touching — for cells of any size.
 pub(crate) fn reach_cos(s: Vec3, poly: &Polygon) -> f64 {
     let a = poly.vertices.iter().map(|v| v.dot(s)).fold(1.0f64, f64::min).clamp(-1.0, 1.0);
@@ -117,7 +117,7 @@ mod tests {
         let mut checked = 0;
         for scale in [1.0, 0.1, 1e-3, 1e-5] {
             for _ in 0..50 {
-                let s = super::super::lloyd::uniform_sphere(&mut rng);
+                let s = crate::sphere::uniform_sphere(&mut rng);
                 let f = Frame::from_normal(s);
                 let mut dirs: Vec<Vec3> = (0..24)
                     .map(|_| {

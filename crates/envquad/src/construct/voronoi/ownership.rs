@@ -29,15 +29,15 @@
 mod traversal;
 mod walk;
 
-use super::cap_rows::enclosing_cap;
-use super::polygon_rows::PolygonRows;
-use super::cell::Cap;
-use super::pyramid::{pixel_energy_mass, Moments, PixelField};
+use crate::construct::voronoi::cap_rows::enclosing_cap;
+use crate::construct::voronoi::polygon_rows::PolygonRows;
+use crate::construct::voronoi::cell::Cap;
+use crate::construct::voronoi::pyramid::{pixel_energy_mass, Moments, PixelField};
 use crate::sphere::Vec3;
 use traversal::{Change, Traversal};
 // Named only in a doc link.
 #[cfg(doc)]
-use super::cap_rows::for_each_run;
+use crate::construct::voronoi::cap_rows::for_each_run;
 
 /// Label of a node whose pixels belong to more than one site.
 const MIXED: u32 = u32::MAX;
@@ -135,7 +135,7 @@ impl Sums {
 
     /// Adds one pixel, with [`Moments::add_pixel`]'s energy and mass ([`pixel_energy_mass`]).
     #[inline]
-    fn add_pixel(&mut self, d: Vec3, w: f64, rgb: [f32; 3], norm: super::norm::Norm) {
+    fn add_pixel(&mut self, d: Vec3, w: f64, rgb: [f32; 3], norm: crate::construct::norm::Norm) {
         let (e, m) = pixel_energy_mass(w, rgb, norm);
         for c in 0..3 {
             self.energy_rgb[c] += e[c];

@@ -2,13 +2,13 @@
 //! pyramid or, once the ownership is flat, by scanning rows, and handed over in the sites' sums.
 
 use super::{join, Ownership, Sums, EPS, MIXED, NONE};
-use crate::build::cap_rows::{clip_run, for_each_run, wrapped_runs, Columns, PolarCap};
-use crate::build::cell::{may_meet, Cap};
-use crate::build::pyramid::{Node, PixelField};
+use crate::construct::voronoi::cap_rows::{clip_run, for_each_run, wrapped_runs, Columns, PolarCap};
+use crate::construct::voronoi::cell::{may_meet, Cap};
+use crate::construct::voronoi::pyramid::{Node, PixelField};
 use crate::sphere::Vec3;
 // Named only in doc links.
 #[cfg(doc)]
-use {super::BAND_MIN_ROWS, crate::build::polygon_rows::PolygonRows};
+use {super::BAND_MIN_ROWS, crate::construct::voronoi::polygon_rows::PolygonRows};
 
 pub(super) struct Traversal<'a, 'f, 'm> {
     pub(super) field: &'a PixelField<'m>,

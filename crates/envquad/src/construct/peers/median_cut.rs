@@ -14,8 +14,8 @@
 //!   the most energetic region first gives any `N` and, at `N = 2^k`, puts the extra cuts
 //!   where they lower the largest light most.
 
-use super::regions::{first_true, Axis, Grid, LitCounts, Rect, Splitter};
-use super::sat::SummedAreaTable;
+use crate::construct::peers::regions::{first_true, Axis, Grid, LitCounts, Rect, Splitter};
+use crate::construct::peers::sat::SummedAreaTable;
 
 /// The median-cut [`Splitter`].
 pub(crate) struct MedianCut {

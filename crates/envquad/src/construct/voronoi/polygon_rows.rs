@@ -1,7 +1,7 @@
 //! The columns of a lat-long row that an intersection of hemispheres — a convex spherical
 //! polygon given by its bisector planes — may cover: an interval of longitudes holding every
 //! pixel centre of the row that lies in it, or within a hair of it. The flat ownership's moves
-//! (`super::ownership`) scan only these columns of the old and the new polygon of the site
+//! (`crate::construct::voronoi::ownership`) scan only these columns of the old and the new polygon of the site
 //! that moves, instead of every column of a cap around both.
 //!
 //! On the row of centres `p(φ) = (sin φ sin θ, cos θ, −cos φ sin θ)` a plane `n·p ≥ 0` reads
@@ -12,7 +12,7 @@
 //! plane, close to a pole); their hull is taken, so the interval stays conservative — one
 //! interval, whatever the polygon.
 
-use super::latlong_tables::LatLongTables;
+use crate::construct::voronoi::latlong_tables::LatLongTables;
 use crate::sphere::Vec3;
 use std::f64::consts::{PI, TAU};
 
@@ -241,8 +241,8 @@ impl PlaneRow {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::build::cap_rows::{Columns, PolarCap};
-    use crate::build::polygon::{clip_cell, Polygon};
+    use crate::construct::voronoi::cap_rows::{Columns, PolarCap};
+    use crate::construct::voronoi::polygon::{clip_cell, Polygon};
     use crate::sphere::WorldFromEnv;
     use crate::random::Pcg32;
 
@@ -264,7 +264,7 @@ mod tests {
                 0 => Vec3::new(0.0, 1.0, 0.0),
                 1 => Vec3::new(0.0, -1.0, 0.0),
                 2 => Vec3::new(0.0, 0.0, -1.0),
-                _ => crate::build::lloyd::uniform_sphere(&mut rng),
+                _ => crate::sphere::uniform_sphere(&mut rng),
             };
             let spread = [0.03, 0.1, 0.3, 0.8][case % 4];
             let f = crate::sphere::Frame::from_normal(s);

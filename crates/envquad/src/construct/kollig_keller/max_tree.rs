@@ -3,7 +3,7 @@
 //! The incremental scheme asks after every insertion for the heaviest light, the heaviest
 //! light it may split and the largest decentration. Scanning every cell for them costs O(n)
 //! an insertion, O(N²) a build, although an insertion changes a few dozen cells; the
-//! tree updates only those ([`super::incremental`]'s `Leaders`).
+//! tree updates only those ([`crate::construct::kollig_keller::incremental`]'s `Leaders`).
 
 use std::cmp::Ordering;
 

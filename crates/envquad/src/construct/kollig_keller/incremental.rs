@@ -14,7 +14,7 @@
 //! (rooitou_park), 2.14 to 1.75 (st_fagans_interior) and 2.06 to 1.45 (studio_small_03).
 //! Lloyd relaxation then runs locally, on the cells whose shape the insertion changed and
 //! their neighbours, until none is decentred by more than the tolerance for n
-//! ([`super::Schedule`]: θ_T by default; optionally θ_T·√(N/n), the same tolerance relative
+//! ([`crate::construct::Schedule`]: θ_T by default; optionally θ_T·√(N/n), the same tolerance relative
 //! to the cell size as the final rule's) — the paper's steps 2–4 restricted to where
 //! anything moves. With exact steering (the default below 4 Mi pixels) these steps move one
 //! site at a time on an `Ownership` of the pixels, whose cell sums stay exact under every
@@ -23,7 +23,7 @@
 //! interleaved rule's initial rule, they recompute whole cells (coarse or exact), in parallel.
 //!
 //! **Halvings** (`Steering::Auto`, N ≥ [`HALVINGS_MIN_N`], maps below 4 Mi pixels): the first
-//! half of the insertions is relaxed on halvings of the map ([`super::steering_levels`]), each
+//! half of the insertions is relaxed on halvings of the map ([`crate::construct::kollig_keller::steering_levels`]), each
 //! rule of n directions on the coarsest with 256 pixels a direction, then carried to the next
 //! finer one (`Growth::refine`); the cell to split is still computed on the map itself. On a
 //! halving the tolerance is never below one of its pixels (`steering_levels::tolerance_on`):
@@ -42,21 +42,21 @@
 //! whole-cell Lloyd steps until none does (bounded by `max_iterations`; the stats say
 //! whether it converged).
 
-use super::cell::Cell;
-use super::ownership::{Ownership, Sums};
-use super::lloyd::uniform_sphere;
-use super::max_tree::MaxTree;
-use super::output::{assemble, make_rule, rule_stats};
-use super::pyramid::PixelField;
-use super::relax::{centroid, Relaxer};
-use super::steering_levels::{coarse_levels, last_steered_on, level_for, tolerance_on, HALVINGS_MIN_N};
-use super::{BuildOutput, BuildParams, HistoryRow, Progress};
+use crate::construct::voronoi::cell::Cell;
+use crate::construct::voronoi::ownership::{Ownership, Sums};
+use crate::sphere::uniform_sphere;
+use crate::construct::kollig_keller::max_tree::MaxTree;
+use crate::construct::output::{assemble, make_rule, rule_stats};
+use crate::construct::voronoi::pyramid::PixelField;
+use crate::construct::voronoi::relax::{centroid, Relaxer};
+use crate::construct::kollig_keller::steering_levels::{coarse_levels, last_steered_on, level_for, tolerance_on, HALVINGS_MIN_N};
+use crate::construct::{BuildOutput, BuildParams, HistoryRow, Progress};
 use crate::error::Result;
 use crate::random::Pcg32;
 use crate::sphere::{exp_map, Frame, Vec3};
 use serde_json::json;
 
-/// **Coarse steering** ([`super::Steering`]): the Lloyd steps between insertions integrate
+/// **Coarse steering** ([`crate::construct::Steering`]): the Lloyd steps between insertions integrate
 /// *coarse* cells — a pyramid node smaller than 1/12 of the radius of a cap of area 4π/n and
 /// lighter than 2% of a mean cell is not opened; the cell takes the share of it that lies on
 /// its side of each bisector the node straddles, estimated linearly from the distance of the
@@ -114,7 +114,7 @@ fn splittable(cell: &Cell) -> bool {
 }
 
 /// The cell to split next: the heaviest splittable one, else the heaviest with two lit pixels.
-fn pick(r: &Relaxer, norm: super::Norm) -> Option<usize> {
+fn pick(r: &Relaxer, norm: crate::construct::Norm) -> Option<usize> {
     let weight = |i: usize| norm.of(r.cells[i].m.energy_rgb);
     let best = |ok: &dyn Fn(&Cell) -> bool| {
         (0..r.len()).filter(|&i| ok(&r.cells[i])).max_by(|&a, &b| weight(a).total_cmp(&weight(b)).then(b.cmp(&a)))
@@ -161,7 +161,7 @@ fn pick_owned(r: &mut Relaxer, own: &mut Ownership, leaders: &mut Leaders, unspl
 /// insertion changes, where scanning every cell after every insertion made the build O(N²)
 /// (at N = 3000 on a 1024×512 map those scans were 4% of the instructions).
 struct Leaders {
-    norm: super::Norm,
+    norm: crate::construct::Norm,
     /// ‖B_i‖ of every cell by its running sums, as [`pick`] weighs them.
     weight: MaxTree,
     /// The same, but −∞ for a cell found unsplittable at its current version.
@@ -170,7 +170,7 @@ struct Leaders {
 }
 
 impl Leaders {
-    fn new(r: &Relaxer, own: &Ownership, norm: super::Norm, unsplittable_at: &[Option<u64>]) -> Self {
+    fn new(r: &Relaxer, own: &Ownership, norm: crate::construct::Norm, unsplittable_at: &[Option<u64>]) -> Self {
         let keys: Vec<[f64; 3]> = (0..r.len()).map(|i| Self::keys(norm, r, own, unsplittable_at, i)).collect();
         let tree = |k: usize| MaxTree::new(keys.iter().map(|c| c[k]).collect());
         Leaders { norm, weight: tree(0), pickable: tree(1), decentration: tree(2) }
@@ -178,7 +178,7 @@ impl Leaders {
 
     /// Cell `i`'s keys in the three trees: its weight, the same or −∞ when it was found
     /// unsplittable at its current version, its decentration.
-    fn keys(norm: super::Norm, r: &Relaxer, own: &Ownership, unsplittable_at: &[Option<u64>], i: usize) -> [f64; 3] {
+    fn keys(norm: crate::construct::Norm, r: &Relaxer, own: &Ownership, unsplittable_at: &[Option<u64>], i: usize) -> [f64; 3] {
         let w = norm.of(own.moments[i].energy_rgb);
         [w, if unsplittable_at[i] == Some(own.version[i]) { f64::NEG_INFINITY } else { w }, r.decentration[i]]
     }
@@ -229,7 +229,7 @@ impl Leaders {
 struct Growth<'a> {
     p: &'a BuildParams,
     theta: f64,
-    norm: super::Norm,
+    norm: crate::construct::Norm,
     progress: Option<&'a (dyn Fn(Progress) + Sync)>,
     history: &'a mut Vec<HistoryRow>,
     dominated_splits: usize,
@@ -305,7 +305,7 @@ impl Growth<'_> {
                 self.dominated_splits += 1;
             }
             let (old_dir, new_dir) = split_directions(&r.cells[i], r.sites[i]);
-            r.over_relaxation = if own.is_some() { super::OWNED_OVER_RELAXATION } else { super::LOCAL_OVER_RELAXATION };
+            r.over_relaxation = if own.is_some() { crate::construct::OWNED_OVER_RELAXATION } else { crate::construct::LOCAL_OVER_RELAXATION };
             let theta_n = self.tolerance(field, self.p.schedule.threshold_at(self.theta, r.len() + 1, self.p.n));
             let rounds = match own {
                 Some(o) => {
@@ -413,7 +413,7 @@ struct Revival {
 /// studio_small_03 at N = 1024 and 3000 left one to three). A parent whose split leaves the
 /// reused direction empty again is not tried twice; when no splittable cell is left the
 /// empty cells stay (the stats' `empty_cells` counts them).
-fn revive_empty_cells(r: &mut Relaxer, norm: super::Norm, theta: f64, max_rounds: usize) -> Revival {
+fn revive_empty_cells(r: &mut Relaxer, norm: crate::construct::Norm, theta: f64, max_rounds: usize) -> Revival {
     let mut out = Revival { revived: 0, rounds: 0, converged: true };
     let mut tried = vec![false; r.len()];
     let weight = |r: &Relaxer, i: usize| norm.of(r.cells[i].m.energy_rgb);
@@ -430,7 +430,7 @@ fn revive_empty_cells(r: &mut Relaxer, norm: super::Norm, theta: f64, max_rounds
         let (old_dir, new_dir) = split_directions(&r.cells[i], r.sites[i]);
         r.relocate(i, old_dir);
         r.relocate_near(e, new_dir, i);
-        r.over_relaxation = super::LOCAL_OVER_RELAXATION;
+        r.over_relaxation = crate::construct::LOCAL_OVER_RELAXATION;
         let (rounds, converged) = r.relax_local(&[i, e], theta, max_rounds);
         r.over_relaxation = 1.0;
         out.rounds += rounds;
@@ -468,10 +468,10 @@ pub(crate) fn relax_incremental<'f, 'm>(
     // 0.17–0.25 s for 16 × 32), and their end states made better composites — composite max
     // weight on st_fagans_interior, M = 16, N = 32, seeds 1–6: 0.12–0.19 (mean 0.160) against
     // 0.16–0.22 (mean 0.198) from the ownership steps (2026-12-15).
-    let owned = !coarse && p.method != super::Method::Interleaved;
+    let owned = !coarse && p.method != crate::construct::Method::Interleaved;
     // Early insertions of the ownership steps are steered on halvings of the map
     // (`steering_levels`); the maps and their pyramids are built only as far as N needs them.
-    let halvings = owned && p.steering == super::Steering::Auto && p.n >= HALVINGS_MIN_N;
+    let halvings = owned && p.steering == crate::construct::Steering::Auto && p.n >= HALVINGS_MIN_N;
     let level_maps = if halvings { coarse_levels(field.map()) } else { Vec::new() };
     let mut pixels = vec![field.map().width() * field.map().height()];
     pixels.extend(level_maps.iter().map(|m| m.width() * m.height()));

@@ -4,11 +4,11 @@
 //!
 //! A node whose cap lies wholly inside one Voronoi cell contributes its sums in O(1); only
 //! nodes straddling a cell boundary are opened, down to single pixels
-//! (see [`super::cell`]). Every sum is over whole pixels with their exact solid angle, so
+//! (see [`crate::construct::voronoi::cell`]). Every sum is over whole pixels with their exact solid angle, so
 //! cell integrals equal the per-pixel answer.
 
-use super::norm::Norm;
-use super::latlong_tables::LatLongTables;
+use crate::construct::norm::Norm;
+use crate::construct::voronoi::latlong_tables::LatLongTables;
 use crate::envmap::{EnvMap, Projection};
 use crate::sphere::Vec3;
 use rayon::prelude::*;

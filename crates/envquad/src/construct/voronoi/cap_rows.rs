@@ -1,10 +1,10 @@
 //! The pixels of a lat-long map whose centres may lie in a spherical cap, as runs of columns
 //! per row — a conservative rasterisation: every pixel whose centre is in the cap is in a run,
 //! and a run holds only pixels within about a pixel of the cap. The flat ownership scan
-//! (`super::ownership`) visits these pixels and decides each by the exact per-pixel test.
+//! (`crate::construct::voronoi::ownership`) visits these pixels and decides each by the exact per-pixel test.
 
-use super::latlong_tables::LatLongTables;
-use super::polygon_rows::acos_approx;
+use crate::construct::voronoi::latlong_tables::LatLongTables;
+use crate::construct::voronoi::polygon_rows::acos_approx;
 use crate::sphere::{theta_phi_from_direction, Vec3};
 use std::f64::consts::PI;
 
@@ -193,7 +193,7 @@ mod tests {
     use crate::sphere::angle_between;
 
     fn random_dir(rng: &mut Pcg32) -> Vec3 {
-        super::super::lloyd::uniform_sphere(rng)
+        crate::sphere::uniform_sphere(rng)
     }
 
     /// Every pixel centre inside the cap is covered exactly once, runs are disjoint and
