@@ -167,6 +167,7 @@ fn params(a: &BuildArgs, method: Method) -> BuildParams {
         threads: a.threads,
         steering: Steering::parse(&a.steering).unwrap_or_default(),
         schedule: Schedule::parse(&a.schedule).unwrap_or_default(),
+        cancel: None,
     }
 }
 

@@ -494,7 +494,7 @@ fn figure6_tables(a: &CompareArgs, scenes: Vec<PreparedScene>, (width, height): 
             job(RenderMethod::QuadInterleaved, "interleaved rule", "quad_interleaved", Some(&inter), inter_s, n),
             job(RenderMethod::Reference, "reference", "reference", None, 0.0, a.reference_rays),
         ];
-        let settings = RenderSettings { spp: a.spp, seed: a.seed, background: Background::Env, cull_below_horizon: true, threads: a.threads };
+        let settings = RenderSettings { spp: a.spp, seed: a.seed, background: Background::Env, cull_below_horizon: true, threads: a.threads, cancel: None };
         let rows = render_jobs(&scene, &accel, &map, &settings, jobs, a.seed, a.quiet)?;
         let reference = rows.last().expect("reference").out.image.clone();
         let exposure = auto_exposure_stops(&reference);

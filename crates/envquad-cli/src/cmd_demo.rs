@@ -116,7 +116,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
     let (_, _, inter_px) = overlay(&inter, false);
     envquad::io::write_png_rgb8(&path("rule_interleaved.png"), ow, oh, &inter_px)?;
 
-    let settings = RenderSettings { spp, seed: a.seed, background: Background::Env, cull_below_horizon: true, threads: a.threads };
+    let settings = RenderSettings { spp, seed: a.seed, background: Background::Env, cull_below_horizon: true, threads: a.threads, cancel: None };
     let job = |method: RenderMethod, label: &str, rules, preprocess_s, shadow_rays| Job::new(method, method.name(), label, method.name(), rules, preprocess_s, shadow_rays);
     let jobs = vec![
         job(RenderMethod::Rqmc, "randomized QMC", None, 0.0, s_rqmc),

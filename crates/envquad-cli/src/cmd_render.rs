@@ -336,7 +336,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
         );
     }
 
-    let settings = RenderSettings { spp, seed, background, cull_below_horizon: true, threads: a.threads };
+    let settings = RenderSettings { spp, seed, background, cull_below_horizon: true, threads: a.threads, cancel: None };
     let bar = row_progress(height, a.quiet || a.json, method.name());
     let cb = |rows: usize| {
         if let Some(b) = &bar {

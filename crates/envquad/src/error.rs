@@ -52,6 +52,9 @@ pub enum Error {
     /// A parameter given by the caller is out of range (N = 0, a negative threshold, ...).
     #[error("invalid argument: {0}")]
     InvalidArgument(String),
+    /// The caller stopped the call through its [`crate::cancel::CancelFlag`]; nothing was written.
+    #[error("cancelled")]
+    Cancelled,
 }
 
 impl Error {
@@ -76,13 +79,15 @@ impl Error {
         Error::InvalidArgument(message.into())
     }
     /// The process exit status the CLI uses for this error: 2 for bad arguments,
-    /// 3 for unreadable or malformed input files, 4 for unusable data, 5 for I/O failures.
+    /// 3 for unreadable or malformed input files, 4 for unusable data, 5 for I/O failures,
+    /// 130 (as for SIGINT) for a cancelled call.
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::InvalidArgument(_) => 2,
             Error::Format { .. } | Error::Unsupported { .. } => 3,
             Error::InvalidInput { .. } => 4,
             Error::Io { .. } => 5,
+            Error::Cancelled => 130,
         }
     }
 }

@@ -35,6 +35,7 @@
 //! direction).
 #![warn(missing_docs)]
 
+pub mod cancel;
 pub mod construct;
 pub mod envmap;
 pub mod error;

@@ -36,6 +36,8 @@ use crate::envmap::EnvMap;
 use crate::error::{Error, Result};
 
 /// Builds a rule set for `map`. `progress` is called as directions are placed.
+/// [`BuildParams::cancel`], when set from another thread, stops it with [`Error::Cancelled`]
+/// after the current insertion (or Lloyd iteration, or interleaved round).
 ///
 /// Errors: [`Error::InvalidArgument`] for out-of-range parameters; [`Error::InvalidInput`]
 /// naming the map when its size does not fit its projection, when its total ∫ L dω is not
@@ -61,6 +63,10 @@ pub fn build(map: &EnvMap, params: &BuildParams, progress: Option<&(dyn Fn(Progr
         } else {
             peers::regions::build_by_regions(map, params)?
         };
+        // A builder that stopped early for its CancelFlag returns what it had; drop it.
+        if params.cancelled() {
+            return Err(Error::Cancelled);
+        }
         out.rules.stats.insert("build_seconds".into(), t0.elapsed().as_secs_f64().into());
         Ok(out)
     };

@@ -78,6 +78,8 @@ pub struct BuildParams {
     /// The tolerance the incremental scheme relaxes to after each insertion ([`Schedule`];
     /// the final rule meets θ_T either way).
     pub schedule: Schedule,
+    /// Set from another thread to stop the build ([`crate::Error::Cancelled`]); `None`: never.
+    pub cancel: Option<crate::cancel::CancelFlag>,
 }
 
 /// The tolerance of the local Lloyd rounds after the incremental scheme's insertion of its
@@ -191,6 +193,10 @@ pub const LOCAL_OVER_RELAXATION: f64 = 1.5;
 pub const OWNED_OVER_RELAXATION: f64 = 1.6;
 
 impl BuildParams {
+    /// Whether [`BuildParams::cancel`] is set.
+    pub fn cancelled(&self) -> bool {
+        crate::cancel::is_cancelled(&self.cancel)
+    }
     /// θ_T in radians: the given threshold, or by default `0.1 · √(4/N)` — a tenth of the
     /// radius of a spherical cap of area 4π/N (0.72° at N = 256, 0.21° at N = 3000).
     pub fn threshold_rad(&self) -> f64 {
@@ -216,6 +222,7 @@ impl Default for BuildParams {
             threads: None,
             steering: Steering::Auto,
             schedule: Schedule::Fixed,
+            cancel: None,
         }
     }
 }

@@ -55,11 +55,13 @@ pub struct RenderSettings {
     pub cull_below_horizon: bool,
     /// Worker threads; `None` uses rayon's default pool.
     pub threads: Option<usize>,
+    /// Set from another thread to stop the render before its next pixel ([`Error::Cancelled`]).
+    pub cancel: Option<crate::cancel::CancelFlag>,
 }
 
 impl Default for RenderSettings {
     fn default() -> Self {
-        RenderSettings { spp: 16, seed: 1, background: Background::Env, cull_below_horizon: true, threads: None }
+        RenderSettings { spp: 16, seed: 1, background: Background::Env, cull_below_horizon: true, threads: None, cancel: None }
     }
 }
 
@@ -138,7 +140,8 @@ fn strata(spp: usize) -> (usize, usize) {
 /// methods are then lighting errors, not anti-aliasing noise), and rows may be rendered in
 /// any order on any number of threads with a bitwise identical result.
 ///
-/// `progress` is called with the number of rows finished so far. Errors: an empty image or
+/// `progress` is called with the number of rows finished so far; [`RenderSettings::cancel`]
+/// set from another thread stops the render (within a pixel) with [`Error::Cancelled`]. Errors: an empty image or
 /// `spp` 0 ([`Error::InvalidArgument`]); a map whose size does not fit its projection or
 /// a bad camera ([`Error::InvalidInput`]).
 pub fn render(
@@ -165,9 +168,15 @@ pub fn render(
             .into_par_iter()
             .map(|y| {
                 let mut stats = RenderStats::default();
+                if crate::cancel::is_cancelled(&settings.cancel) {
+                    return (Vec::new(), stats);
+                }
                 let mut row = Vec::with_capacity(w);
                 let mut samples: Vec<LightSample> = Vec::with_capacity(lighting.samples_per_evaluation());
                 for x in 0..w {
+                    if crate::cancel::is_cancelled(&settings.cancel) {
+                        return (Vec::new(), stats);
+                    }
                     let pix = (y * w + x) as u64;
                     let mut eye_rng = Pcg32::new(settings.seed, 2 * pix);
                     let mut light_rng = Pcg32::new(settings.seed, 2 * pix + 1);
@@ -233,6 +242,9 @@ pub fn render(
     };
     let t0 = std::time::Instant::now();
     let (rows, mut stats, threads) = crate::threads::with_threads(settings.threads, run)?;
+    if crate::cancel::is_cancelled(&settings.cancel) {
+        return Err(Error::Cancelled);
+    }
     stats.seconds = t0.elapsed().as_secs_f64();
     stats.threads = threads;
     stats.width = w;

@@ -291,7 +291,8 @@ impl Growth<'_> {
             r.owned_log = Some(Vec::new());
             Leaders::new(r, o, self.norm, unsplittable_at)
         });
-        while r.len() < until {
+        // A cancelled build stops inserting; `build` then discards the rule (crate::cancel).
+        while r.len() < until && !self.p.cancelled() {
             if let Some(o) = own.as_mut().filter(|o| !o.is_flat() && Ownership::flat_pays(field, r.len())) {
                 o.flatten(field);
             }
@@ -506,6 +507,9 @@ pub(crate) fn relax_incremental<'f, 'm>(
     let mut unsplittable_at = vec![None; r.len()];
     g.grow(&mut r, &mut own, &mut unsplittable_at, p.n);
     r.coarse = false;
+    if p.cancelled() {
+        return (r, serde_json::Map::new());
+    }
     let (polish_iters, mut converged) = r.polish(theta, p.max_iterations);
     let revival = revive_empty_cells(&mut r, norm, theta, p.max_iterations);
     converged &= revival.converged;
@@ -534,6 +538,9 @@ pub(crate) fn relax_incremental<'f, 'm>(
 pub(crate) fn build_incremental(field: &PixelField, p: &BuildParams, progress: Option<&(dyn Fn(Progress) + Sync)>) -> Result<BuildOutput> {
     let mut history = Vec::new();
     let (r, extra) = relax_incremental(field, p, progress, &mut history);
+    if p.cancelled() {
+        return Err(crate::Error::Cancelled);
+    }
     let mut stats = rule_stats(field, &r.cells, &r.decentration);
     stats.extend(extra);
     let rule = make_rule(&r.sites, &r.cells);

@@ -41,6 +41,9 @@ pub(crate) fn build_interleaved(field: &PixelField, p: &BuildParams, progress: O
     let mut final_composite = None;
     // Each round: separate steps, then a composite step. Records the values measured before moving.
     for k in 0..=p.interleave_rounds {
+        if p.cancelled() {
+            return Err(crate::Error::Cancelled);
+        }
         let last = k == p.interleave_rounds;
         // All M rules' cells in one parallel batch (each rule's cells in parallel too): one
         // wait for the slowest cell per round instead of one per rule. Every cell is computed

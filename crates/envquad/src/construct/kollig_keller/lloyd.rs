@@ -22,6 +22,9 @@ pub(crate) fn build_lloyd(field: &PixelField, p: &BuildParams, progress: Option<
     let mut history = Vec::new();
     let mut iters = 0;
     let converged = loop {
+        if p.cancelled() {
+            return Err(crate::Error::Cancelled);
+        }
         r.compute(&all);
         let max_w = r.cells.iter().map(|c| norm.of(c.m.energy_rgb)).fold(0.0, f64::max);
         history.push(HistoryRow {
