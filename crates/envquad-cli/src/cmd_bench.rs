@@ -4,7 +4,7 @@
 //! three of the 8192×4096 one).
 //! Figures are reported, never asserted.
 
-use crate::common::{check_map_holds, check_outputs, load_embedded, loglog_slope, time_build, time_builds, upsampled_with_sun, write_text, MapOptions};
+use crate::common::{check_map_holds, check_outputs, load_embedded, loglog_slope, show_progress, time_build, time_builds, upsampled_with_sun, write_text, MapOptions};
 use clap::Args;
 use envquad::construct::{BuildParams, Method, Schedule, Steering};
 use envquad::envmap::EnvMap;
@@ -37,6 +37,27 @@ pub struct BenchArgs {
     pub threads: Option<usize>,
     #[command(flatten)]
     pub map_opts: MapOptions,
+    /// No progress bar (it is drawn on stderr only when that is a terminal; the tables go to stdout).
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// The progress bar over the timing cases, on a terminal only ([`show_progress`]).
+fn case_progress(cases: usize, quiet: bool) -> Option<indicatif::ProgressBar> {
+    show_progress(quiet).then(|| {
+        let b = indicatif::ProgressBar::new(cases as u64);
+        b.set_style(indicatif::ProgressStyle::with_template("{spinner} bench [{bar:30}] {pos}/{len} cases ({elapsed}): {msg}").expect("valid template").progress_chars("=> "));
+        b.enable_steady_tick(std::time::Duration::from_millis(200));
+        b
+    })
+}
+
+/// Prints a table line to stdout, the progress bar (if any) lifted off stderr meanwhile.
+fn line(bar: &Option<indicatif::ProgressBar>, text: &str) {
+    match bar {
+        Some(b) => b.suspend(|| println!("{text}")),
+        None => println!("{text}"),
+    }
 }
 
 fn stat(out: &envquad::construct::BuildOutput, k: &str) -> f64 {
@@ -132,10 +153,17 @@ fn run_in_pool(a: BenchArgs) -> Result<()> {
         ("interleaved M=16 N=32", BuildParams { method: Method::Interleaved, n: 32, m: 16, ..Default::default() }),
         ("interleaved M=16 N=32, --steering coarse", BuildParams { method: Method::Interleaved, n: 32, m: 16, steering: coarse, ..Default::default() }),
     ];
+    let bar = case_progress(maps.len() * cases.len() + usize::from(!a.no_large), a.quiet);
     for map in &maps {
         for (name, p) in &cases {
+            if let Some(b) = &bar {
+                b.set_message(format!("{} {name}", map.source.file));
+            }
             let (t, out) = time_builds(map, p, a.repeat)?;
-            println!(
+            if let Some(b) = &bar {
+                b.inc(1);
+            }
+            line(&bar, &format!(
                 "| {} | {} | {:.3} ({:.3}–{:.3}) | {:.3} | {:.3} | {:.3} | {} | {} |",
                 map.source.file,
                 name,
@@ -147,10 +175,13 @@ fn run_in_pool(a: BenchArgs) -> Result<()> {
                 p.threshold_rad().to_degrees(),
                 count(&out, "cell_evaluations"),
                 count(&out, "ownership_moves"),
-            );
+            ));
         }
     }
     if !a.no_large {
+        if let Some(b) = &bar {
+            b.set_message("the 8192x4096 map, incremental N=256");
+        }
         let big = upsampled_with_sun(&maps[0]);
         let image_bytes = big.image.size_bytes() as f64;
         let reset = reset_peak_rss();
@@ -161,7 +192,10 @@ fn run_in_pool(a: BenchArgs) -> Result<()> {
         let p = BuildParams { n: 256, ..Default::default() };
         let (t, out) = time_builds(&big, &p, a.repeat.min(3))?;
         let peak = peak_rss_bytes().map(|b| b as f64);
-        println!(
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+        line(&bar, &format!(
             "| {} (8192x4096) | incremental N=256 | {:.3} ({:.3}–{:.3}; prepare {:.3}) | {:.3} | {:.3} | {:.3} | {} | {} |",
             big.source.file,
             t.median,
@@ -173,21 +207,24 @@ fn run_in_pool(a: BenchArgs) -> Result<()> {
             p.threshold_rad().to_degrees(),
             count(&out, "cell_evaluations"),
             count(&out, "ownership_moves"),
-        );
+        ));
         match (peak, before, reset) {
             (Some(pk), Some(before), true) => {
                 let build = image_bytes + (pk - before).max(0.0);
-                println!(
+                line(&bar, &format!(
                     "\npeak memory during the 8192x4096 build: {:.0} MiB = {:.2}× the float RGB image ({:.0} MiB, which it includes; the {:.0} MiB the process held besides that map are not counted)",
                     build / 1048576.0,
                     build / image_bytes,
                     image_bytes / 1048576.0,
                     (before - image_bytes).max(0.0) / 1048576.0
-                )
+                ))
             }
-            _ => println!("\npeak memory: not measurable on this system"),
+            _ => line(&bar, "\npeak memory: not measurable on this system"),
         }
         drop(big);
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
     }
     if let Some(csv) = &a.figure3 {
         figure3(&maps, a.figure3_max_n, csv)?;

@@ -4,9 +4,11 @@
 //!
 //! Writes into DIR: `quality.csv` (one row per map, method and N: build seconds and the
 //! metrics of `envquad eval`), `slopes.csv`, `figure5.csv`, `large.csv`, `render.csv`,
-//! `summary.md` (every table), `plots/*.{png,svg}` and `renders/<scene>/*`.
+//! `summary.md` (every table), `plots/*.{png,svg}` and `renders/<scene>/*` (with `--render`:
+//! Spot under each map and every `--render-scene`, each with its renders and a side-by-side
+//! `figure6.png` drawn by the demo's [`crate::cmd_demo::write_figure`]).
 
-use crate::common::{check_map_holds, check_outputs, csv_field, load_embedded, loglog_slope, time_build, upsampled_with_sun, write_text, MapOptions};
+use crate::common::{check_map_holds, check_outputs, csv_field, folder_display, load_embedded, loglog_slope, time_build, upsampled_with_sun, write_text, MapOptions, MeshOptions};
 use crate::figure6::{render_jobs, tabulate, Job};
 use clap::Args;
 use envquad::construct::{BuildParams, HistoryRow, Method};
@@ -15,8 +17,8 @@ use envquad::eval::{evaluate, EvalOptions, RuleMetrics};
 use envquad::plot::{Plot, Scale, Series, Style};
 use envquad::render::{auto_exposure_stops, Background, RenderMethod, RenderSettings, RqmcSampling, SceneAccel};
 use envquad::rule::RuleSet;
-use envquad::scene::{load_mesh, FramingOptions, Scene, Transform};
-use envquad::sphere::Vec3;
+use envquad::scene::{load_mesh, FramingOptions, Scene};
+use envquad::viz::{rule_overlay, OverlayOptions};
 use envquad::{Error, Result};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -46,11 +48,13 @@ pub struct CompareArgs {
     /// plus a 0.5° sun (the map of `envquad bench`).
     #[arg(long)]
     pub large: bool,
-    /// Render the Figure 6 table on the demo scene (Spot under the embedded map).
+    /// Render the Figure 6 table and figure of Spot (the embedded mesh, as in `envquad demo`)
+    /// under each of the maps.
     #[arg(long)]
     pub render: bool,
-    /// More Figure 6 scenes: MESH,MAP (the mesh framed on a plane, as `envquad render
-    /// --mesh`); append ,z for a Z-up mesh. Repeatable; implies --render.
+    /// More Figure 6 scenes: MESH,MAP (the mesh framed on a plane as `envquad render --mesh`
+    /// frames it, with its default --mesh-rotate); append ,z for a Z-up mesh. Repeatable;
+    /// implies --render.
     #[arg(long = "render-scene")]
     pub render_scenes: Vec<String>,
     /// Resolution of the Figure 6 renders.
@@ -184,7 +188,8 @@ pub fn run(a: CompareArgs) -> Result<()> {
         }
         lit_pixels.push(total.lit_pixels);
     }
-    let scenes = if render { prepare_scenes(&specs, resolution)? } else { Vec::new() };
+    let extra_maps = if render { load_scene_maps(&specs)? } else { Vec::new() };
+    let scenes = if render { prepare_scenes(&specs, &maps, &extra_maps, resolution)? } else { Vec::new() };
     check_out_folder(&a, &specs)?;
     let plots = a.out.join("plots");
     std::fs::create_dir_all(&plots).map_err(|e| Error::io(&plots, e))?;
@@ -370,23 +375,38 @@ pub fn run(a: CompareArgs) -> Result<()> {
     if !a.quiet {
         println!("{}", md.trim_end());
     }
-    println!("wrote to {}/: quality.csv, slopes.csv{}{}{}, summary.md, {} plots in plots/ (PNG and SVG)", a.out.display(), if figure5.is_some() { ", figure5.csv" } else { "" }, if a.large { ", large.csv" } else { "" }, if a.render || !a.render_scenes.is_empty() { ", render.csv, renders/" } else { "" }, written.len());
+    println!("wrote to {}: quality.csv, slopes.csv{}{}{}, summary.md, {} plots in plots/ (PNG and SVG)", folder_display(&a.out), if figure5.is_some() { ", figure5.csv" } else { "" }, if a.large { ", large.csv" } else { "" }, if render { ", render.csv, renders/<scene>/ (renders, figure6.png)" } else { "" }, written.len());
     Ok(())
 }
 
-/// The Figure 6 table on the demo scene and every `--render-scene`.
-type SceneSpec = (Option<PathBuf>, Option<PathBuf>, bool);
+/// Where a Figure 6 scene's map comes from.
+enum SceneMap {
+    /// The `i`-th map of the comparison (read with its map options).
+    Given(usize),
+    /// The map of a `--render-scene`.
+    File(PathBuf),
+}
 
-/// The demo scene and every `--render-scene MESH,MAP[,z]`, checked before any work starts.
+/// A Figure 6 scene: a mesh (`None`: the embedded Spot), its map, and whether the mesh is Z-up.
+struct SceneSpec {
+    mesh: Option<PathBuf>,
+    map: SceneMap,
+    z_up: bool,
+}
+
+/// Spot under each of the comparison's `maps` maps, and every `--render-scene MESH,MAP[,z]`,
+/// checked before any work starts.
 fn render_specs(a: &CompareArgs) -> Result<Vec<SceneSpec>> {
-    let mut specs: Vec<SceneSpec> = vec![(None, None, false)];
+    let given = a.maps.len().max(1);
+    let mut specs: Vec<SceneSpec> = (0..given).map(|i| SceneSpec { mesh: None, map: SceneMap::Given(i), z_up: false }).collect();
     for s in &a.render_scenes {
         let parts: Vec<&str> = s.split(',').collect();
-        match parts[..] {
-            [mesh, map] => specs.push((Some(mesh.into()), Some(map.into()), false)),
-            [mesh, map, "z"] => specs.push((Some(mesh.into()), Some(map.into()), true)),
+        let (mesh, map, z_up) = match parts[..] {
+            [mesh, map] => (mesh, map, false),
+            [mesh, map, "z"] => (mesh, map, true),
             _ => return Err(Error::invalid_argument(format!("--render-scene: expected MESH,MAP or MESH,MAP,z; got '{s}'"))),
-        }
+        };
+        specs.push(SceneSpec { mesh: Some(mesh.into()), map: SceneMap::File(map.into()), z_up });
     }
     Ok(specs)
 }
@@ -423,9 +443,11 @@ fn check_out_folder(a: &CompareArgs, specs: &[SceneSpec]) -> Result<()> {
         return Ok(());
     }
     let mut inputs: Vec<(&str, &Path)> = a.maps.iter().map(|m| ("a map", m.as_path())).collect();
-    for (mesh, map, _) in specs {
-        inputs.extend(mesh.iter().map(|p| ("a --render-scene mesh", p.as_path())));
-        inputs.extend(map.iter().map(|p| ("a --render-scene map", p.as_path())));
+    for spec in specs {
+        inputs.extend(spec.mesh.iter().map(|p| ("a --render-scene mesh", p.as_path())));
+        if let SceneMap::File(p) = &spec.map {
+            inputs.push(("a --render-scene map", p.as_path()));
+        }
     }
     let files: Vec<PathBuf> = ["quality.csv", "slopes.csv", "figure5.csv", "large.csv", "render.csv", "summary.md"].iter().map(|f| a.out.join(f)).collect();
     let outputs: Vec<(&str, &Path)> = files.iter().map(|f| ("--out", f.as_path())).collect();
@@ -433,29 +455,33 @@ fn check_out_folder(a: &CompareArgs, specs: &[SceneSpec]) -> Result<()> {
 }
 
 /// A Figure 6 scene read and framed before any output is written.
-struct PreparedScene {
-    map: EnvMap,
+struct PreparedScene<'a> {
+    map: &'a EnvMap,
     scene: Scene,
     mesh_name: String,
 }
 
-/// Reads every scene's mesh and map and frames it, and checks each map can hold the rules
-/// of the renders — so a missing mesh fails before the first table is written.
-fn prepare_scenes(specs: &[SceneSpec], (width, height): (usize, usize)) -> Result<Vec<PreparedScene>> {
+/// The maps of the `--render-scene`s, in the order of `specs` (read with the default options).
+fn load_scene_maps(specs: &[SceneSpec]) -> Result<Vec<EnvMap>> {
+    specs.iter().filter_map(|s| if let SceneMap::File(p) = &s.map { Some(envquad::envmap::load(p, &Default::default())) } else { None }).collect()
+}
+
+/// Reads every scene's mesh and frames it, and checks each map can hold the rules of the
+/// renders — so a missing mesh fails before the first table is written. `maps` are the
+/// comparison's maps, `extra_maps` [`load_scene_maps`]'s.
+fn prepare_scenes<'a>(specs: &[SceneSpec], maps: &'a [EnvMap], extra_maps: &'a [EnvMap], (width, height): (usize, usize)) -> Result<Vec<PreparedScene<'a>>> {
     let mut scenes = Vec::new();
-    for (mesh_path, map_path, z_up) in specs {
-        let map = match map_path {
-            Some(p) => envquad::envmap::load(p, &Default::default())?,
-            None => load_embedded(&MapOptions::default())?,
+    let mut extra = extra_maps.iter();
+    for spec in specs {
+        let map = match &spec.map {
+            SceneMap::Given(i) => &maps[*i],
+            SceneMap::File(_) => extra.next().expect("one map per --render-scene"),
         };
-        check_map_holds(&map, &envquad::construct::PixelField::new(&map, Default::default()).total, FIGURE6_N, "--render")?;
-        let (mesh, mesh_name) = match mesh_path {
+        check_map_holds(map, &envquad::construct::PixelField::new(map, Default::default()).total, FIGURE6_N, "--render")?;
+        let (mesh, mesh_name) = match &spec.mesh {
             Some(p) => {
-                let mut mesh = load_mesh(p)?;
-                if *z_up {
-                    mesh = mesh.transformed(&Transform::from_trs(Vec3::ZERO, [-90.0, 0.0, 0.0], [1.0; 3]));
-                }
-                (mesh, p.display().to_string())
+                let opts = MeshOptions { mesh_up: if spec.z_up { "z" } else { "y" }.to_string(), mesh_rotate: None };
+                (opts.apply(load_mesh(p)?)?, p.display().to_string())
             }
             None => (crate::cmd_demo::embedded_mesh()?, crate::cmd_demo::EMBEDDED_MESH_NAME.to_string()),
         };
@@ -499,7 +525,12 @@ fn figure6_tables(a: &CompareArgs, scenes: Vec<PreparedScene>, (width, height): 
         let reference = rows.last().expect("reference").out.image.clone();
         let exposure = auto_exposure_stops(&reference);
         let extra = serde_json::json!({ "scene": name, "mesh": mesh_name, "map": map.source.file, "resolution": [width, height], "spp": a.spp });
-        let (table, scene_csv, _) = tabulate(&rows, &reference, &dir, exposure, &extra)?;
+        let (table, scene_csv, errors) = tabulate(&rows, &reference, &dir, exposure, &extra)?;
+        // The demo's figure: every render side by side, then the single and interleaved rules.
+        let overlay = |set: &RuleSet, cells: bool| rule_overlay(map, set, &OverlayOptions { width: 1024, cells, ..Default::default() });
+        let ((sw, sh, single_px), (iw, ih, inter_px)) = (overlay(&single, true), overlay(&inter, false));
+        let pictures = [(sw, sh, single_px.as_slice()), (iw, ih, inter_px.as_slice())];
+        crate::cmd_demo::write_figure(&dir.join("figure6.png"), &rows, &errors, exposure, &pictures, &format!("rules: single N = {n} (top),\ninterleaved {m} x {n} (bottom)"))?;
         let _ = writeln!(md, "\n### {} under {} ({} triangles)\n\n{}", mesh_name, map.source.file, scene.triangle_count(), table);
         for line in scene_csv.lines().skip(1) {
             let _ = writeln!(csv, "{},{line}", csv_field(&name));

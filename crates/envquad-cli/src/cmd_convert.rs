@@ -29,6 +29,9 @@ pub struct ConvertArgs {
     pub threads: Option<usize>,
     #[command(flatten)]
     pub map_opts: MapOptions,
+    /// No summary line (errors are still printed).
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 pub fn run(a: ConvertArgs) -> Result<()> {
@@ -53,7 +56,12 @@ fn run_in_pool(a: ConvertArgs) -> Result<()> {
     let written = format!("wrote {} ({} {}x{}{frame})", a.output.display(), a.to.name(), out.width(), out.height());
     if has_extension(&a.output, "png") {
         // 8-bit sRGB of the tone-mapped pixels: it has no ∫ L dω to compare.
-        println!("{written}; a tone-mapped 8-bit preview (exposure 0), not a radiance map: no ∫ L dω");
+        if !a.quiet {
+            println!("{written}; a tone-mapped 8-bit preview (exposure 0), not a radiance map: no ∫ L dω");
+        }
+        return Ok(());
+    }
+    if a.quiet {
         return Ok(());
     }
     let t0 = map.total_rgb();

@@ -1,22 +1,23 @@
-//! `envquad demo`: the paper's Figure 6 on the embedded map and mesh.
+//! `envquad demo`: the paper's Figure 6 on the embedded map and mesh, or on the user's own
+//! (`--env MAP`, `--mesh FILE`).
 //!
-//! Builds a single rule (N = 32) and an interleaved rule (M = 16, N = 32) for the embedded
-//! map, renders Spot on a plane at 640×480 with 16 eye rays per pixel by randomized
+//! Builds a single rule (N = 32) and an interleaved rule (M = 16, N = 32) for the map,
+//! renders the mesh on a plane at 640×480 with 16 eye rays per pixel by randomized
 //! quasi-Monte Carlo (32 shadow rays), the single rule, the randomly perturbed rule and the
 //! interleaved rule, plus a reference, and writes the images, a labelled side-by-side
-//! figure, the rule pictures and a table of times, shadow rays and errors.
+//! figure ([`write_figure`], also used by `envquad compare --render`), the rule pictures and a
+//! table of times, shadow rays and errors.
 
 use crate::cmd_render::say;
-use crate::figure6::{render_jobs, tabulate, Job};
-use crate::common::{load_embedded, write_text, MapOptions};
+use crate::common::{check_map_holds, folder_display, load_map, write_text, MapOptions, MeshOptions};
+use crate::figure6::{render_jobs, tabulate, Job, Row};
 use clap::Args;
 use envquad::construct::{build, BuildParams, Method};
 use envquad::envmap::EnvMap;
 use envquad::render::figure::{compose, resize, Panel};
 use envquad::render::{auto_exposure_stops, Background, RenderMethod, RenderSettings, SceneAccel};
 use envquad::rule::RuleSet;
-use envquad::scene::{parse_mesh_bytes, FramingOptions, Scene, Transform};
-use envquad::sphere::Vec3;
+use envquad::scene::{load_mesh, parse_mesh_bytes, FramingOptions, Scene, TriangleMesh};
 use envquad::viz::{rule_overlay, OverlayOptions};
 use envquad::{Error, Result};
 use std::path::{Path, PathBuf};
@@ -47,11 +48,55 @@ pub struct DemoArgs {
     /// No progress bars.
     #[arg(short, long)]
     pub quiet: bool,
+    /// The environment map to light the scene with [default: the embedded map].
+    #[arg(long, value_name = "MAP")]
+    pub env: Option<PathBuf>,
+    /// How to read --env (as for `envquad build`).
+    #[command(flatten)]
+    pub map_opts: MapOptions,
+    /// A mesh (.obj or .ply) to render instead of the embedded Spot, framed on a ground plane
+    /// as by `envquad render --mesh`.
+    #[arg(long, value_name = "FILE")]
+    pub mesh: Option<PathBuf>,
+    /// How to turn the mesh before framing it (--mesh-up, --mesh-rotate).
+    #[command(flatten)]
+    pub mesh_opts: MeshOptions,
 }
 
-/// The embedded Spot, turned to face the framing camera's 3/4 view (it faces −Z in its file).
-pub fn embedded_mesh() -> Result<envquad::scene::TriangleMesh> {
-    Ok(parse_mesh_bytes(EMBEDDED_MESH, Path::new(EMBEDDED_MESH_NAME))?.transformed(&Transform::from_trs(Vec3::ZERO, [0.0, 180.0, 0.0], [1.0; 3])))
+/// The embedded Spot (`assets/spot.obj`: +Y up, facing +Z, the framing camera's side).
+pub fn embedded_mesh() -> Result<TriangleMesh> {
+    parse_mesh_bytes(EMBEDDED_MESH, Path::new(EMBEDDED_MESH_NAME))
+}
+
+/// The demo's side-by-side figure, written as a PNG at `path`: one panel per render of
+/// `rows` (tone-mapped at `exposure` stops; captioned with its label and method, seconds with
+/// preprocessing, shadow rays per pixel and, where `errors` has one, its RMSE; a row without
+/// is captioned as the reference), then one panel of the `rule_pictures` (width, height,
+/// pixels) stacked, captioned `rules_label`; three panels a row.
+pub fn write_figure(path: &Path, rows: &[Row], errors: &[Option<f64>], exposure: f32, rule_pictures: &[(usize, usize, &[[u8; 3]])], rules_label: &str) -> Result<()> {
+    let (width, height) = rows.first().map(|r| (r.out.image.width, r.out.image.height)).ok_or_else(|| Error::invalid_argument("a figure needs at least one render"))?;
+    let mut panels = Vec::new();
+    for (r, err) in rows.iter().zip(errors) {
+        let s = &r.out.stats;
+        let label = match err {
+            None => format!("reference: rqmc env, S = {}\n{:.1} s, {:.0} rays/px", r.shadow_rays_per_eye_ray, s.seconds, s.shadow_rays_per_pixel()),
+            Some(e) => format!("{} ({})\n{:.1} s, {:.0} rays/px, RMSE {:.3e}", r.job.label, r.job.name, r.job.preprocess_s + s.seconds, s.shadow_rays_per_pixel(), e),
+        };
+        panels.push(Panel { width, height, pixels: envquad::io::tonemap_to_srgb8(&r.out.image, exposure), label });
+    }
+    if !rule_pictures.is_empty() {
+        // Each picture at the panel's width, as tall as a lat-long map of that width or its
+        // share of the panel, whichever is less.
+        let h = (width / 2).min(height / rule_pictures.len());
+        let mut px = Vec::with_capacity(width * height);
+        for &(w, ht, pixels) in rule_pictures {
+            px.extend(resize(pixels, w, ht, width, h)?);
+        }
+        px.resize(width * height, [40, 40, 40]);
+        panels.push(Panel { width, height, pixels: px, label: rules_label.to_string() });
+    }
+    let fig = compose(&panels, 3)?;
+    envquad::io::write_png_rgb8(path, fig.width, fig.height, &fig.pixels)
 }
 
 fn build_rule(map: &EnvMap, method: Method, n: usize, m: usize, seed: u64, threads: Option<usize>) -> Result<(RuleSet, f64)> {
@@ -68,6 +113,7 @@ const OUTPUT_FILES: [&str; 7] = ["rule_single.json", "rule_interleaved.json", "r
 /// reference shadow rays (or more than the sampler takes), no threads, an output folder that
 /// is a file, or an output file in it that cannot be replaced (a directory, a FIFO).
 fn check_args(a: &DemoArgs, reference_rays: usize) -> Result<()> {
+    a.mesh_opts.rotate_deg()?;
     if reference_rays == 0 || reference_rays as u64 >= 1 << 32 {
         return Err(Error::invalid_argument(format!("--reference-rays must be in 1..2^32, got {reference_rays}")));
     }
@@ -84,7 +130,8 @@ fn check_args(a: &DemoArgs, reference_rays: usize) -> Result<()> {
             files.extend(crate::cmd_render::output_paths(&a.out.join(format!("{}.exr", method.name()))));
         }
         let outputs: Vec<(&str, &Path)> = files.iter().map(|f| ("--out", f.as_path())).collect();
-        crate::common::check_outputs(&[], &outputs)?;
+        let inputs: Vec<(&str, &Path)> = [("--env", &a.env), ("--mesh", &a.mesh)].into_iter().filter_map(|(what, p)| p.as_deref().map(|p| (what, p))).collect();
+        crate::common::check_outputs(&inputs, &outputs)?;
     }
     Ok(())
 }
@@ -95,13 +142,19 @@ pub fn run(a: DemoArgs) -> Result<()> {
     let reference_rays = a.reference_rays.unwrap_or(64);
     let (n, m, s_rqmc) = (32, 16, 32);
     check_args(&a, reference_rays)?;
+    // The map and the mesh are read, and the map checked to hold the rules, before the
+    // output folder is made: a bad input leaves nothing behind.
+    let map = load_map(a.env.as_deref(), &a.map_opts)?;
+    check_map_holds(&map, &envquad::construct::PixelField::new(&map, Default::default()).total, n, "demo")?;
+    let (mesh, mesh_name) = match &a.mesh {
+        Some(p) => (load_mesh(p)?, p.display().to_string()),
+        None => (embedded_mesh()?, EMBEDDED_MESH_NAME.to_string()),
+    };
+    let mesh = a.mesh_opts.apply(mesh)?;
+    let scene = Scene::framed(mesh, &mesh_name, &FramingOptions { width, height, ..Default::default() })?;
+    let accel = SceneAccel::build(&scene)?;
     std::fs::create_dir_all(&a.out).map_err(|e| Error::io(&a.out, e))?;
     let path = |f: &str| a.out.join(f);
-
-    let map = load_embedded(&MapOptions::default())?;
-    let mesh = embedded_mesh()?;
-    let scene = Scene::framed(mesh, EMBEDDED_MESH_NAME, &FramingOptions { width, height, ..Default::default() })?;
-    let accel = SceneAccel::build(&scene)?;
 
     if !a.quiet {
         eprintln!("building rules: single N = {n}, interleaved M = {m} × N = {n} ...");
@@ -129,32 +182,19 @@ pub fn run(a: DemoArgs) -> Result<()> {
     let reference = rows.last().expect("five renders").out.image.clone();
     let exposure = auto_exposure_stops(&reference);
 
-    // Images, errors, panels.
+    // Images, errors, the figure.
     let mut md = format!(
-        "# envquad demo: Kollig & Keller Figure 6\n\nSpot on a plane under the embedded map (rooitou_park_1k.hdr), {width}×{height}, {spp} eye rays per pixel, seed {}, {}.\n\n",
-        a.seed, crate::common::count(rows[0].out.stats.threads, "thread")
+        "# envquad demo: Kollig & Keller Figure 6\n\n{} on a plane under {}, {width}×{height}, {spp} eye rays per pixel, seed {}, {}.\n\n",
+        mesh_name.trim_start_matches("embedded:"),
+        map.source.file.trim_start_matches("embedded:"),
+        a.seed,
+        crate::common::count(rows[0].out.stats.threads, "thread")
     );
     let extra = serde_json::json!({ "resolution": [width, height], "spp": spp });
     let (table, csv, errors) = tabulate(&rows, &reference, &a.out, exposure, &extra)?;
     md.push_str(&table);
-    let mut panels = Vec::new();
-    for (r, err) in rows.iter().zip(&errors) {
-        let s = &r.out.stats;
-        let label = match err {
-            None => format!("reference: rqmc env, S = {}\n{:.1} s, {:.0} rays/px", r.shadow_rays_per_eye_ray, s.seconds, s.shadow_rays_per_pixel()),
-            Some(e) => format!("{} ({})\n{:.1} s, {:.0} rays/px, RMSE {:.3e}", r.job.label, r.job.name, r.job.preprocess_s + s.seconds, s.shadow_rays_per_pixel(), e),
-        };
-        panels.push(Panel { width, height, pixels: envquad::io::tonemap_to_srgb8(&r.out.image, exposure), label });
-    }
-    // The sixth panel: both rule pictures, stacked.
-    let (pw, ph) = (width, width / 2);
-    let mut rules_px = resize(&single_px, ow, oh, pw, ph.min(height / 2))?;
-    let h2 = ph.min(height / 2);
-    rules_px.extend(resize(&inter_px, ow, oh, pw, h2)?);
-    rules_px.resize(width * height, [40, 40, 40]);
-    panels.push(Panel { width, height, pixels: rules_px, label: format!("rules: single N = {n} (top),\ninterleaved {m} x {n} (bottom)") });
-    let fig = compose(&panels, 3)?;
-    envquad::io::write_png_rgb8(&path("figure6.png"), fig.width, fig.height, &fig.pixels)?;
+    let pictures = [(ow, oh, single_px.as_slice()), (ow, oh, inter_px.as_slice())];
+    write_figure(&path("figure6.png"), &rows, &errors, exposure, &pictures, &format!("rules: single N = {n} (top),\ninterleaved {m} x {n} (bottom)"))?;
 
     md.push_str(&format!(
         "\nPreprocessing is the rule construction (single rule: incremental scheme; interleaved: §4.2, k = 4 rounds). \
@@ -170,7 +210,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
     if !a.quiet {
         say(md.trim_end());
     }
-    say(&format!("wrote to {}/:", a.out.display()));
+    say(&format!("wrote to {}:", folder_display(&a.out)));
     say("  figure6.png                      the comparison (rqmc, single, perturbed, interleaved, reference, rules)");
     say("  {rqmc,quad,quad-perturbed,quad-interleaved,reference}.{exr,png,json}   the renders");
     say("  rule_single.{json,png}, rule_interleaved.{json,png}   the rules and their pictures");

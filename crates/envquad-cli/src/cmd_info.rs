@@ -1,7 +1,9 @@
-//! `envquad info MAP`: resolution, projection, luminance statistics, total ∫ L dω.
+//! `envquad info MAP`: resolution, projection, luminance statistics, total ∫ L dω, and the
+//! rule an OpenEXR map carries in its header (`envquad embed`, `export/embed.rs`), if any.
 
 use crate::common::{load_map, MapOptions};
 use clap::Args;
+use envquad::rule::RuleSet;
 use envquad::Result;
 use std::path::PathBuf;
 
@@ -28,10 +30,19 @@ pub fn run(a: InfoArgs) -> Result<()> {
 
 fn run_in_pool(a: InfoArgs) -> Result<()> {
     let map = load_map(a.map.as_deref(), &a.map_opts)?;
+    // Only the header is read again; a corrupt envquadRule attribute is an error naming the file.
+    let embedded = match &a.map {
+        Some(p) => envquad::export::read_embedded_rule(p)?,
+        None => None,
+    };
     let s = envquad::envmap::stats(&map);
     if a.json {
         let mut v = serde_json::to_value(&s).expect("stats serialize");
         let o = v.as_object_mut().expect("object");
+        // [x, y, z], as a light's direction in a rule file.
+        let d = s.brightest_direction;
+        o.insert("brightest_direction".into(), serde_json::json!([d.x, d.y, d.z]));
+        o.insert("embedded_rule".into(), embedded.as_ref().map(embedded_json).unwrap_or(serde_json::Value::Null));
         o.insert("file".into(), map.source.file.clone().into());
         o.insert("format".into(), map.source.format.clone().into());
         o.insert("rgbe_decoding".into(), serde_json::to_value(&map.source.rgbe_decoding).unwrap());
@@ -62,5 +73,23 @@ fn run_in_pool(a: InfoArgs) -> Result<()> {
     if map.source.zeroed_nonfinite_pixels > 0 {
         row("zeroed NaN/Inf", map.source.zeroed_nonfinite_pixels.to_string());
     }
+    row("embedded rule", embedded.as_ref().map(embedded_summary).unwrap_or_else(|| "none".to_string()));
     Ok(())
+}
+
+/// The `embedded_rule` object of `info --json`: method, separate rules M, lights per rule N.
+fn embedded_json(set: &RuleSet) -> serde_json::Value {
+    serde_json::json!({
+        "attribute": envquad::export::EMBED_ATTRIBUTE,
+        "method": set.method_name(),
+        "rules": set.rules.len(),
+        "lights_per_rule": set.rules.first().map_or(0, |r| r.lights.len()),
+    })
+}
+
+/// The table's line for an embedded rule: what it is and how to use it.
+fn embedded_summary(set: &RuleSet) -> String {
+    let n = set.rules.first().map_or(0, |r| r.lights.len());
+    let what = if set.is_interleaved() { format!("{} rules of {}", set.rules.len(), crate::common::count(n, "light")) } else { crate::common::count(n, "light") };
+    format!("{} ({what}, attribute {}; `envquad render --rule` and `export` read it)", set.method_name(), envquad::export::EMBED_ATTRIBUTE)
 }

@@ -4,15 +4,14 @@
 //! (tone-mapped) and OUT.json (settings and statistics), each atomically, and prints one
 //! line of statistics. Formats and methods: docs/RENDER.md.
 
-use crate::common::{check_exposure, check_outputs, check_rule_for_map, count, has_extension, load_map, recorded_rgbe, show_progress, write_text, MapOptions};
+use crate::common::{check_exposure, check_outputs, check_rule_for_map, count, has_extension, load_map, recorded_rgbe, show_progress, write_text, MapOptions, MeshOptions};
 use clap::Args;
 use envquad::image::RgbImage;
 use envquad::render::{
     auto_exposure_stops, build_rule_for, compare, make_lighting, render, Background, ImageError, RenderMethod, RenderOutput, RenderSettings,
     RqmcSampling, SceneAccel, DEFAULT_INTERLEAVED_RULES, REFERENCE_SHADOW_RAYS,
 };
-use envquad::scene::{load_mesh, FramingOptions, Scene, SceneDescription, Transform, DEFAULT_RESOLUTION};
-use envquad::sphere::Vec3;
+use envquad::scene::{load_mesh, FramingOptions, Scene, SceneDescription, DEFAULT_RESOLUTION};
 use envquad::{Error, Result};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -30,9 +29,9 @@ pub struct RenderArgs {
     /// One of --scene and --mesh is required.
     #[arg(long, value_name = "FILE")]
     pub mesh: Option<PathBuf>,
-    /// Up axis of the --mesh file (z: a Z-up mesh is turned to +Y up).
-    #[arg(long, default_value = "y", value_parser = ["y", "z"])]
-    pub mesh_up: String,
+    /// How to turn the --mesh file before framing it (--mesh-up, --mesh-rotate).
+    #[command(flatten)]
+    pub mesh_opts: MeshOptions,
     /// The environment map [default: the --scene file's, else the embedded map]. --rotate,
     /// --up and --projection default to the scene file's [environment] values.
     #[arg(long)]
@@ -230,6 +229,10 @@ pub fn run(a: RenderArgs) -> Result<()> {
     let t_start = Instant::now();
     check_output(&a.output)?;
     check_exposure(a.exposure)?;
+    if a.scene.is_some() && (a.mesh_opts.mesh_rotate.is_some() || a.mesh_opts.mesh_up != "y") {
+        return Err(Error::invalid_argument("--mesh-up and --mesh-rotate turn a --mesh file; a scene file's meshes are turned by their own rotate_deg (docs/RENDER.md)"));
+    }
+    a.mesh_opts.rotate_deg()?;
     let desc = match &a.scene {
         Some(p) => Some(SceneDescription::load(p)?),
         None => None,
@@ -265,10 +268,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
     let (scene, scene_name) = match (&desc, &a.mesh) {
         (Some(d), _) => (d.build_scene(width, height)?, d.file.display().to_string()),
         (None, Some(m)) => {
-            let mut mesh = load_mesh(m)?;
-            if a.mesh_up == "z" {
-                mesh = mesh.transformed(&Transform::from_trs(Vec3::ZERO, [-90.0, 0.0, 0.0], [1.0; 3]));
-            }
+            let mesh = a.mesh_opts.apply(load_mesh(m)?)?;
             let name = m.display().to_string();
             (Scene::framed(mesh, &name, &FramingOptions { width, height, ..Default::default() })?, name)
         }
@@ -358,6 +358,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
         "method": method.name(),
         "estimator": lighting.describe(),
         "scene": scene_name,
+        "mesh_rotate_deg": if a.mesh.is_some() { serde_json::json!(a.mesh_opts.rotate_deg()?) } else { serde_json::Value::Null },
         "triangles": ast,
         "map": map.source.file,
         "map_rotate_deg": map.world_from_env.rotate_deg,

@@ -5,7 +5,8 @@ use envquad::envmap::{self, EnvMap, LoadOptions, Projection, SourceInfo};
 use envquad::construct::{build, BuildOutput, BuildParams, Moments};
 use envquad::io::{NonFinitePolicy, ReadOptions, RgbeConvention};
 use envquad::rule::{RuleSet, RuleSource};
-use envquad::sphere::{UpAxis, WorldFromEnv};
+use envquad::scene::{Transform, TriangleMesh};
+use envquad::sphere::{UpAxis, Vec3, WorldFromEnv};
 use envquad::{Error, Result};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -36,6 +37,45 @@ pub struct MapOptions {
     /// RGBE mantissa decoding for Radiance .hdr: radiance = (m+0.5)·2^(e−136), truncate = m·2^(e−136) [default: radiance].
     #[arg(long, value_parser = ["radiance", "truncate"])]
     pub rgbe: Option<String>,
+}
+
+/// How to turn a mesh given on the command line (`render --mesh`, `demo --mesh`, `compare
+/// --render-scene`) before it is framed. `Scene::framed` puts the camera on the mesh's +Z side,
+/// 35° towards +X, so a mesh whose front faces +Z — glTF's convention, the Stanford bunny's, the
+/// embedded Spot's — is seen from the front as it is.
+#[derive(Args, Clone, Debug, Default)]
+pub struct MeshOptions {
+    /// Up axis of the mesh file (z: a Z-up mesh is turned to +Y up by (x, y, z) → (x, z, −y)).
+    #[arg(long, default_value = "y", value_parser = ["y", "z"])]
+    pub mesh_up: String,
+    /// Turn the mesh by this many degrees about +Y (right-handed, after --mesh-up) before framing:
+    /// the camera looks at the mesh's +Z side, so a mesh whose front faces −Z (Spot as distributed
+    /// in ../shared/data/meshes) needs 180 [default: 0].
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    pub mesh_rotate: Option<f64>,
+}
+
+impl MeshOptions {
+    /// The turn about +Y in degrees, refused when not finite.
+    pub fn rotate_deg(&self) -> Result<f64> {
+        let deg = self.mesh_rotate.unwrap_or(0.0);
+        if !deg.is_finite() {
+            return Err(Error::invalid_argument(format!("--mesh-rotate must be a finite number of degrees, got {deg}")));
+        }
+        Ok(deg)
+    }
+
+    /// `mesh` turned upright (`--mesh-up z`) and about +Y (`--mesh-rotate`), ready for framing.
+    pub fn apply(&self, mut mesh: TriangleMesh) -> Result<TriangleMesh> {
+        let deg = self.rotate_deg()?;
+        if self.mesh_up == "z" {
+            mesh = mesh.transformed(&Transform::from_trs(Vec3::ZERO, [-90.0, 0.0, 0.0], [1.0; 3]));
+        }
+        if deg != 0.0 {
+            mesh = mesh.transformed(&Transform::from_trs(Vec3::ZERO, [0.0, deg, 0.0], [1.0; 3]));
+        }
+        Ok(mesh)
+    }
 }
 
 /// Parses a projection name ([`Projection::parse`], whose error names the choices) and tells
@@ -162,6 +202,17 @@ pub fn count(n: usize, noun: &str) -> String {
 /// True when progress bars should be drawn (stderr is a terminal and not `--quiet`).
 pub fn show_progress(quiet: bool) -> bool {
     !quiet && std::io::stderr().is_terminal()
+}
+
+/// A folder as printed before the names of the files written into it: `cmp/` whether the
+/// command line said `cmp` or `cmp/` (never `cmp//`).
+pub fn folder_display(dir: &Path) -> String {
+    let shown = dir.display().to_string();
+    let trimmed = shown.trim_end_matches('/');
+    if trimmed.is_empty() && !shown.is_empty() {
+        return "/".to_string();
+    }
+    format!("{trimmed}/")
 }
 
 /// Writes `text` to `path` atomically.
@@ -412,6 +463,15 @@ mod tests {
         assert_eq!(super::resampling_label(10000, 5000, 8192, 4096), "resampled from 10000x5000");
         assert_eq!(super::resampling_label(1000, 500, 8192, 4096), "resampled from 1000x500");
         assert_eq!(super::resampling_label(1024, 1024, 8192, 4096), "resampled from 1024x1024");
+    }
+
+    #[test]
+    fn folders_are_shown_with_one_trailing_slash() {
+        use std::path::Path;
+        assert_eq!(super::folder_display(Path::new("cmp")), "cmp/");
+        assert_eq!(super::folder_display(Path::new("cmp/")), "cmp/");
+        assert_eq!(super::folder_display(Path::new("a/cmp//")), "a/cmp/");
+        assert_eq!(super::folder_display(Path::new("/")), "/");
     }
 
     #[test]

@@ -298,3 +298,51 @@ fn convert_refuses_widths_below_the_projections_minimum() {
         std::fs::remove_file(&out).unwrap();
     }
 }
+
+/// `info` says whether a map carries a rule in its header (`envquad embed`): a row of the
+/// table and `embedded_rule` in the JSON, `none` / null for a map without one; and
+/// `brightest_direction` is an array [x, y, z], as a light's direction in a rule file.
+#[test]
+fn info_reports_an_embedded_rule_and_the_brightest_direction_as_an_array() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/rooitou_park_1k.hdr");
+    let rule = dir.path().join("r.json");
+    let with = dir.path().join("with_rule.exr");
+    ok(&envquad(&["build", map, "-n", "8", "-m", "3", "--method", "interleaved", "-o", s(&rule), "-q"]));
+    ok(&envquad(&["embed", map, s(&rule), "-o", s(&with), "-q"]));
+    let text = ok(&envquad(&["info", s(&with)]));
+    let row = text.lines().find(|l| l.starts_with("embedded rule")).unwrap_or_else(|| panic!("{text}"));
+    assert!(row.contains("interleaved (3 rules of 8 lights, attribute envquadRule"), "{row}");
+    let v: serde_json::Value = serde_json::from_slice(&envquad(&["info", s(&with), "--json"]).stdout).unwrap();
+    assert_eq!(v["embedded_rule"], serde_json::json!({ "attribute": "envquadRule", "method": "interleaved", "rules": 3, "lights_per_rule": 8 }));
+    let d: Vec<f64> = v["brightest_direction"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert_eq!(d.len(), 3, "{}", v["brightest_direction"]);
+    assert!(((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() - 1.0).abs() < 1e-12, "{d:?}");
+    // It is the centre of the brightest pixel (README "Conventions": θ = πv, φ = 2πu).
+    let (x, y) = (v["brightest_pixel"][0].as_f64().unwrap(), v["brightest_pixel"][1].as_f64().unwrap());
+    let (theta, phi) = (std::f64::consts::PI * (y + 0.5) / 512.0, std::f64::consts::TAU * (x + 0.5) / 1024.0);
+    let want = [phi.sin() * theta.sin(), theta.cos(), -phi.cos() * theta.sin()];
+    assert!(d.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-9), "{d:?} against {want:?}");
+    // A map without a rule, and the embedded map.
+    let plain = ok(&envquad(&["info", map]));
+    assert!(plain.lines().any(|l| l.starts_with("embedded rule") && l.ends_with("none")), "{plain}");
+    let v: serde_json::Value = serde_json::from_slice(&envquad(&["info", "--json"]).stdout).unwrap();
+    assert!(v["embedded_rule"].is_null() && v["brightest_direction"].as_array().map(|a| a.len()) == Some(3), "{v}");
+}
+
+/// `convert -q` is accepted like the other subcommands' `-q`: the file is written, nothing printed.
+#[test]
+fn convert_quiet_prints_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/rooitou_park_1k.hdr");
+    for flag in ["-q", "--quiet"] {
+        for ext in ["exr", "png"] {
+            let out = dir.path().join(format!("out{flag}.{ext}"));
+            let o = envquad(&["convert", map, s(&out), "--width", "256", flag]);
+            assert_eq!(ok(&o), "", "{flag} {ext}");
+            assert!(stderr(&o).is_empty() && std::fs::metadata(&out).unwrap().len() > 0, "{}", stderr(&o));
+        }
+    }
+    // Without it, the summary line.
+    assert!(ok(&envquad(&["convert", map, s(&dir.path().join("loud.exr")), "--width", "256"])).contains("total ∫ L dω changed by"));
+}

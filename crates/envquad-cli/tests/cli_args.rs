@@ -237,3 +237,57 @@ fn bench_on_one_thread(stderr: std::process::Stdio) -> (std::process::Child, Str
     let first = std::io::BufReader::new(child.stdout.take().unwrap()).lines().next().unwrap().unwrap();
     (child, first)
 }
+
+/// `bench` draws no progress bar when stderr is not a terminal: the first table row reaches
+/// stdout while stderr stays empty; `-q` is accepted.
+#[test]
+fn bench_is_quiet_when_not_on_a_terminal() {
+    use std::io::{BufRead, Read};
+    assert_one_line_error(&envquad(&["bench", "-q", "--no-large", "--threads", "0"]), 2, &["threads must be at least 1"]);
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_envquad"))
+        .args(["bench", "--no-large", "--repeat", "1", "--threads", "1"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = std::io::BufReader::new(child.stdout.take().unwrap()).lines();
+    let first_row = lines.find_map(|l| l.ok().filter(|l| l.contains("incremental N=256 |"))).expect("a table row");
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let mut err = String::new();
+    child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
+    assert!(first_row.starts_with("| embedded:rooitou_park_1k.hdr |"), "{first_row}");
+    assert!(err.is_empty(), "stderr is not a terminal, yet: {err:?}");
+}
+
+/// On a terminal (a pseudo-terminal made by util-linux `script`), `bench` draws its progress
+/// bar: "N/M cases" and the case being timed.
+#[cfg(unix)]
+#[test]
+fn bench_shows_progress_on_a_terminal() {
+    use std::io::Read;
+    if std::process::Command::new("script").arg("--version").output().is_err() {
+        eprintln!("SKIPPED bench_shows_progress_on_a_terminal: util-linux `script` not found (no pseudo-terminal to run bench on)");
+        return;
+    }
+    let cmd = format!("{} bench --no-large --repeat 1 --threads 1", env!("CARGO_BIN_EXE_envquad"));
+    let mut child = std::process::Command::new("script")
+        .args(["-qec", &cmd, "/dev/null"])
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut out = child.stdout.take().unwrap();
+    let (mut seen, mut buf) = (String::new(), [0u8; 4096]);
+    // Until the bar shows a finished case (or the output ends).
+    while !(seen.contains("cases") && seen.contains("1/10")) {
+        match out.read(&mut buf) {
+            Ok(0) | Err(_) => break,
+            Ok(k) => seen.push_str(&String::from_utf8_lossy(&buf[..k])),
+        }
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    assert!(seen.contains("bench [") && seen.contains("1/10 cases") && seen.contains("incremental N=256"), "no progress bar in {seen:?}");
+}

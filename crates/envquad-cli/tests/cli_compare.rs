@@ -154,3 +154,39 @@ fn schedule_is_chosen_and_recorded() {
     let o = envquad(&["build", MAP, "-n", "12", "--schedule", "loose", "-o", rule.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// `compare --render` renders Spot under each map it is given (not under the embedded map),
+/// each scene with the demo's side-by-side figure, and names the folder once: `cmp/`, not `cmp//`.
+#[test]
+fn compare_renders_the_given_maps_with_a_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let turned = dir.path().join("turned.exr");
+    ok(&envquad(&["convert", MAP, s(&turned), "--rotate", "90", "--width", "256", "-q"]));
+    let out = dir.path().join("cmp");
+    let out_slash = format!("{}/", out.display());
+    let o = envquad(&[
+        "compare", s(&turned), MAP, "-n", "8", "--methods", "median-cut", "--figure5", "none", "--normals", "64", "--render", "--resolution", "40x30", "--spp", "1",
+        "--reference-rays", "8", "--out", &out_slash, "-q",
+    ]);
+    let text = ok(&o);
+    assert!(text.contains(&format!("wrote to {}/: ", out.display())) && !text.contains("//"), "{text}");
+    let csv = std::fs::read_to_string(out.join("render.csv")).unwrap();
+    let scenes: std::collections::BTreeSet<&str> = csv.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
+    assert_eq!(scenes.into_iter().collect::<Vec<_>>(), ["spot_rooitou_park_1k", "spot_turned"], "{csv}");
+    let side: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("renders/spot_turned/quad.json")).unwrap()).unwrap();
+    assert_eq!(side["map"], turned.display().to_string());
+    assert_eq!(side["mesh"], "embedded:spot.obj");
+    for scene in ["spot_turned", "spot_rooitou_park_1k"] {
+        let fig = out.join(format!("renders/{scene}/figure6.png"));
+        let bytes = std::fs::read(&fig).unwrap_or_else(|e| panic!("{}: {e}", fig.display()));
+        assert!(bytes.starts_with(b"\x89PNG"), "{}", fig.display());
+        // Eight renders and the rules: three panels of 40 pixels a row, three rows.
+        let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+        let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+        assert!(w >= 3 * 40 && h >= 3 * 30, "{w}x{h}");
+    }
+    // The two scenes are lit by different maps.
+    let a = envquad::io::read_image(&out.join("renders/spot_turned/reference.exr"), &Default::default()).unwrap().image;
+    let b = envquad::io::read_image(&out.join("renders/spot_rooitou_park_1k/reference.exr"), &Default::default()).unwrap().image;
+    assert!(envquad::render::compare(&a, &b).unwrap().relative_mse > 1e-3);
+}

@@ -46,3 +46,50 @@ fn quick_demo_writes_everything_it_promises() {
     let fig = std::fs::read(out.join("figure6.png")).unwrap();
     assert!(fig.starts_with(b"\x89PNG"));
 }
+
+/// `demo --env MAP --mesh FILE`: the user's map and mesh, named in the table; a map that cannot
+/// be read is refused before the output folder is made.
+#[test]
+fn demo_takes_the_users_map_and_mesh() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = dir.path().join("box.obj");
+    let mut obj = String::new();
+    for i in 0..8 {
+        obj.push_str(&format!("v {} {} {}\n", (i & 1) as f64 - 0.5, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64 - 0.5));
+    }
+    for q in [[1, 2, 4, 3], [5, 7, 8, 6], [1, 5, 6, 2], [3, 4, 8, 7], [1, 3, 7, 5], [2, 6, 8, 4]] {
+        obj.push_str(&format!("f {} {} {} {}\n", q[0], q[1], q[2], q[3]));
+    }
+    std::fs::write(&mesh, obj).unwrap();
+    // A map of its own: the embedded one turned by 90° (another map to the renderer).
+    let asset = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/rooitou_park_1k.hdr");
+    let map = dir.path().join("turned.exr");
+    let conv = Command::new(env!("CARGO_BIN_EXE_envquad")).args(["convert", asset, map.to_str().unwrap(), "--rotate", "90", "--width", "256", "-q"]).output().unwrap();
+    assert!(conv.status.success(), "{}", String::from_utf8_lossy(&conv.stderr));
+    let out = dir.path().join("demo");
+    let run = |extra: &[&str], out: &std::path::Path| {
+        let mut args = vec!["demo", "--quick", "-q", "--out", out.to_str().unwrap(), "--reference-rays", "8", "--mesh", mesh.to_str().unwrap(), "--mesh-rotate", "30"];
+        args.extend(extra);
+        Command::new(env!("CARGO_BIN_EXE_envquad")).args(&args).output().unwrap()
+    };
+    let o = run(&["--env", map.to_str().unwrap()], &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(out.join("results.md")).unwrap();
+    assert!(md.contains(&format!("{} on a plane under {}", mesh.display(), map.display())), "{md}");
+    let rule: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("rule_single.json")).unwrap()).unwrap();
+    assert_eq!(rule["source"]["file"], map.display().to_string());
+    assert_eq!(rule["source"]["width"], 256);
+    let scene: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("quad.json")).unwrap()).unwrap();
+    assert!(scene["stats"]["eye_rays"].as_u64().unwrap() > 0);
+    // A missing map: one line naming it, exit status 5, no folder.
+    let none = dir.path().join("none");
+    let o = run(&["--env", dir.path().join("missing.hdr").to_str().unwrap()], &none);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(5), "{err}");
+    assert!(err.starts_with("envquad: ") && err.contains("missing.hdr") && err.trim_end().lines().count() == 1, "{err}");
+    assert!(!none.exists());
+    // The map options apply to --env (here: a rotation that is not a number).
+    let o = run(&["--env", map.to_str().unwrap(), "--rotate", "nan"], &none);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!none.exists());
+}

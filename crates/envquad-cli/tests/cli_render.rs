@@ -209,3 +209,43 @@ fn a_failed_write_leaves_no_partial_file() {
     assert!(!out.exists(), "the EXR was written without its PNG: {names:?}");
     assert!(!stdout(&o).contains("eye rays"), "it rendered before refusing: {}", stdout(&o));
 }
+
+/// `--mesh-rotate DEG` turns the --mesh file about +Y before framing, and the sidecar records
+/// it. The embedded Spot faces +Z, the camera's side: with the default (0) it is seen from the
+/// front, and the distributed Spot (facing −Z, ../shared) turned by 180 gives the same image.
+#[test]
+fn mesh_rotate_turns_the_mesh_and_spot_faces_the_camera() {
+    let dir = tempfile::tempdir().unwrap();
+    let spot = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/spot.obj");
+    let render = |mesh: &str, extra: &[&str], name: &str| {
+        let out = dir.path().join(name);
+        let mut args = vec!["render", "--mesh", mesh, "--method", "quad", "-o", s(&out), "-q"];
+        args.extend(SMALL);
+        args.extend(extra);
+        ok(&envquad(&args));
+        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.with_extension("json")).unwrap()).unwrap();
+        (envquad::io::read_image(&out, &Default::default()).unwrap().image, v)
+    };
+    let (front, v) = render(spot, &[], "front.exr");
+    assert_eq!(v["mesh_rotate_deg"], 0.0);
+    let (back, v) = render(spot, &["--mesh-rotate", "180"], "back.exr");
+    assert_eq!(v["mesh_rotate_deg"], 180.0);
+    let e = envquad::render::compare(&front, &back).unwrap();
+    assert!(e.relative_mse > 1e-3, "turning Spot round changed nothing: {e:?}");
+    // A negative angle is an angle, not a flag.
+    let (_, v) = render(spot, &["--mesh-rotate", "-90"], "side.exr");
+    assert_eq!(v["mesh_rotate_deg"], -90.0);
+    if let Some(shared) = envquad_testdata::shared_path("meshes/spot.obj") {
+        // The same cow up to rounding (cos 180° is exact, sin 180° is 1.2e-16).
+        let (turned, _) = render(s(&shared), &["--mesh-rotate", "180"], "shared.exr");
+        let e = envquad::render::compare(&turned, &front).unwrap();
+        assert!(e.relative_mse < 1e-4, "{e:?}");
+    }
+    // Refused: a rotation that is not a number of degrees, and the mesh options with a scene file.
+    let out = dir.path().join("x.exr");
+    assert_one_line_error(&envquad(&["render", "--mesh", spot, "--mesh-rotate", "inf", "-o", s(&out)]), 2, &["--mesh-rotate must be a finite number"]);
+    let scene = dir.path().join("s.toml");
+    std::fs::write(&scene, format!("[[mesh]]\npath = \"{spot}\"\n")).unwrap();
+    assert_one_line_error(&envquad(&["render", "--scene", s(&scene), "--mesh-rotate", "90", "-o", s(&out)]), 2, &["--mesh-rotate", "scene file"]);
+    assert!(!out.exists());
+}

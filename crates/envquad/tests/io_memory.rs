@@ -1,7 +1,7 @@
 //! Peak heap memory of reading large images: a PFM costs the image, an OpenEXR the file's
-//! bytes plus the image (both used to cost about twice that: the whole PFM file was read
-//! first, and OpenEXR pixels were decoded to planes, copied, then interleaved: three full
-//! copies alive at once). Pixels read through a file are the same as decoded from bytes.
+//! bytes plus the image (about half of what reading the whole PFM file first, or decoding
+//! OpenEXR pixels to planes, copying and then interleaving them — three full copies alive at
+//! once — would cost). Pixels read through a file are the same as decoded from bytes.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};

@@ -182,7 +182,7 @@ impl Steering {
 pub const LOCAL_OVER_RELAXATION: f64 = 1.5;
 
 /// Over-relaxation factor of the one-site-at-a-time (Gauss–Seidel) Lloyd steps between
-/// insertions with exact steering (`build/ownership.rs`). Chosen on 2026-12-15 by the constant
+/// insertions with exact steering (`voronoi/ownership.rs`). Chosen on 2026-12-15 by the constant
 /// map's max/min weight (θ_T = 0.05°), averaged over N = 48, 56, 60, 62, 64, 66, 68, 72, 80,
 /// 96 — factor 1.0: 1.220, 1.3: 1.222, 1.5: 1.219, **1.6: 1.192**, 1.7: 1.209, 1.8: 1.204
 /// (whole-cell Jacobi steps at 1.5: 1.202); which Lloyd fixed point a path ends in varies

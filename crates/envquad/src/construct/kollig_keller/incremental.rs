@@ -18,7 +18,7 @@
 //! to the cell size as the final rule's) — the paper's steps 2–4 restricted to where
 //! anything moves. With exact steering (the default below 4 Mi pixels) these steps move one
 //! site at a time on an `Ownership` of the pixels, whose cell sums stay exact under every
-//! move (`build/ownership.rs`): a step costs one traversal of the boundary it sweeps instead
+//! move (`voronoi/ownership.rs`): a step costs one traversal of the boundary it sweeps instead
 //! of recomputing the cell and all its neighbours. With coarse steering, and for an
 //! interleaved rule's initial rule, they recompute whole cells (coarse or exact), in parallel.
 //!

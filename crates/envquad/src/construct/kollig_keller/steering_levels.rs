@@ -19,11 +19,11 @@ use crate::image::RgbImage;
 /// halving with at least this many pixels per direction.
 ///
 /// Chosen by the mean max-weight ratio over N = 128, 160, 192, 256, 320, 384, 512, 768, 1024,
-/// 2048, 3000 on five shared maps (55 builds, with `tolerance_on`'s floor; 2026-12-15, fourth
-/// session): 512 pixels 1.173 (max 1.521) in 25.6 s, **256: 1.174 (max 1.551) in 19.1 s**, 192:
-/// 1.177 in 17.3 s, 128: 1.190 (max 1.76) in 15.4 s. Before the floor, whose coarse levels
-/// chased a tolerance below their pixels, 512 was chosen (over N = 40…512: 256 gave 1.298
-/// against 1.293, at a smaller saving).
+/// 2048, 3000 on five shared maps (55 builds, with `tolerance_on`'s floor; 2026-12-15):
+/// 512 pixels 1.173 (max 1.521) in 25.6 s, **256: 1.174 (max 1.551) in 19.1 s**, 192:
+/// 1.177 in 17.3 s, 128: 1.190 (max 1.76) in 15.4 s. Without the floor, whose coarse levels
+/// chase a tolerance below their pixels, 512 is the better choice (over N = 40…512: 256 gave
+/// 1.298 against 1.293, at a smaller saving).
 pub const STEERING_PIXELS_PER_CELL: usize = 256;
 
 /// Rules of fewer directions are steered on the map itself: they take at most 0.2 s on a
@@ -46,7 +46,7 @@ pub const HALVINGS_MIN_N: usize = 128;
 /// 2.12 s, the same max-weight ratios at N = 3000. Over N = 128…1024 on five shared maps
 /// the mean ratio went from 1.194 to 1.192 (max 1.578 → 1.521), the summed time −12%; a floor
 /// of half a pixel gave 1.197, of two pixels 1.199 with a max of 1.88 (both measured with the
-/// floor on the insertions only; 2026-12-15, fourth session).
+/// floor on the insertions only; 2026-12-15).
 pub(crate) fn tolerance_on(level_map: &EnvMap, theta_n: f64) -> f64 {
     let (w, h) = (level_map.width().max(1) as f64, level_map.height().max(1) as f64);
     theta_n.max((std::f64::consts::TAU / w).max(std::f64::consts::PI / h))

@@ -3,7 +3,7 @@
 //! Both cut the lat-long image into `N` axis-aligned rectangles by repeated binary splits,
 //! then put one light per rectangle. They differ only in which rectangle is split next
 //! and where (`Splitter`); everything else is shared and exact:
-//! - sums for the split decisions come from `f64` summed-area tables (`build/sat.rs`) of
+//! - sums for the split decisions come from `f64` summed-area tables (`sat.rs`) of
 //!   `‖L‖ dω` with each pixel's exact solid angle;
 //! - a cut always leaves at least one lit pixel on each side, so no light is empty and the
 //!   process cannot stall while fewer than `N` rectangles exist (`N` ≤ lit pixels is

@@ -9,7 +9,7 @@
 //!
 //! Completeness of `T`: the caller passes the sites within angle `ρ` of `s`. Any site
 //! farther than `ρ` cannot claim a point within `ρ/2` of `s` (triangle inequality). The
-//! cell's polygon among `T` is clipped first (`build/polygon.rs`); if it lies inside the cap
+//! cell's polygon among `T` is clipped first (`polygon.rs`); if it lies inside the cap
 //! of radius `ρ/2`, the result is exact, otherwise `integrate_cell` returns `None` and the
 //! caller retries with a larger `ρ`. The polygon also narrows the planes each node is tested
 //! against to the cell's own edges (plus any bisector passing within 1e-9 of a vertex) and

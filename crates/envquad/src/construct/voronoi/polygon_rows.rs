@@ -184,8 +184,8 @@ impl PolygonRows {
             if p.n.dot(d1) < 2.0 * MARGIN || p.n.dot(d2) < 2.0 * MARGIN {
                 return false;
             }
-            // The trough's offset from `phi1` in [0, 2π] (`floor`, not `rem_euclid`: that
-            // fmod was 2% of the instructions at N = 3000; its rounding is far below the slack).
+            // The trough's offset from `phi1` in [0, 2π] (`floor`, not `rem_euclid`: its
+            // fmod costs 2% of the instructions at N = 3000; the rounding is far below the slack).
             let x = p.mu - PI - phi1;
             let trough = x - TAU * (x / TAU).floor();
             // With the slack, a trough at either end counts as inside.
