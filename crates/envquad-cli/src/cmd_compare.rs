@@ -500,11 +500,11 @@ fn figure6_tables(a: &CompareArgs, scenes: Vec<PreparedScene>, (width, height): 
     let mut csv = String::from("scene,method,preprocessing_s,render_s,shadow_rays_per_eye_ray,shadow_rays_per_pixel,culled_fraction,rmse,relative_mse\n");
     for PreparedScene { map, scene, mesh_name } in scenes {
         let accel = SceneAccel::build(&scene)?;
-        let name = format!("{}_{}", stem_of(&mesh_name), stem(&map));
+        let name = format!("{}_{}", stem_of(&mesh_name), stem(map));
         let dir = a.out.join("renders").join(&name);
         std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
         say(a.quiet, &format!("Figure 6: {name}: building rules ..."));
-        let rule = |method: Method, mm: usize| build_timed(&map, &BuildParams { method, n, m: mm, seed: a.seed, threads: a.threads, ..Default::default() });
+        let rule = |method: Method, mm: usize| build_timed(map, &BuildParams { method, n, m: mm, seed: a.seed, threads: a.threads, ..Default::default() });
         let (single, _, single_s) = rule(Method::Incremental, 1)?;
         let (mc, _, mc_s) = rule(Method::MedianCut, 1)?;
         let (vm, _, vm_s) = rule(Method::VarianceMin, 1)?;
@@ -521,7 +521,7 @@ fn figure6_tables(a: &CompareArgs, scenes: Vec<PreparedScene>, (width, height): 
             job(RenderMethod::Reference, "reference", "reference", None, 0.0, a.reference_rays),
         ];
         let settings = RenderSettings { spp: a.spp, seed: a.seed, background: Background::Env, cull_below_horizon: true, threads: a.threads };
-        let rows = render_jobs(&scene, &accel, &map, &settings, jobs, a.seed, a.quiet)?;
+        let rows = render_jobs(&scene, &accel, map, &settings, jobs, a.seed, a.quiet)?;
         let reference = rows.last().expect("reference").out.image.clone();
         let exposure = auto_exposure_stops(&reference);
         let extra = serde_json::json!({ "scene": name, "mesh": mesh_name, "map": map.source.file, "resolution": [width, height], "spp": a.spp });
