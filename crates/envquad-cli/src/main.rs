@@ -32,7 +32,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Build rules on the embedded map, render the comparison, and say where everything is.
+    /// Build rules on the embedded map (or --env MAP), render the comparison with Spot (or --mesh FILE), and say where everything is.
     Demo(cmd_demo::DemoArgs),
     /// Print a map's resolution, projection, luminance statistics and total ∫ L dω.
     Info(cmd_info::InfoArgs),
