@@ -102,7 +102,7 @@ fn run_in_pool(a: BenchArgs) -> Result<()> {
     }
     for p in &a.maps {
         let t = Instant::now();
-        let m = envquad::envmap::load(p, &a.map_opts.load_options())?;
+        let m = crate::common::load_map(Some(p), &a.map_opts)?;
         decoded.push(format!("decoded {} ({}x{}) in {:.3} s", p.display(), m.width(), m.height(), t.elapsed().as_secs_f64()));
         maps.push(m);
     }

@@ -172,7 +172,7 @@ pub fn run(a: CompareArgs) -> Result<()> {
         maps.push(load_embedded(&a.map_opts)?);
     }
     for p in &a.maps {
-        maps.push(envquad::envmap::load(p, &a.map_opts.load_options())?);
+        maps.push(crate::common::load_map(Some(p), &a.map_opts)?);
     }
     let mut lit_pixels = Vec::new();
     for map in &maps {

@@ -120,11 +120,22 @@ pub fn has_extension(path: &Path, ext: &str) -> bool {
     path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case(ext))
 }
 
-/// Loads `path`, or the embedded default map when `path` is `None`.
+/// Loads `path`, or the embedded default map when `path` is `None`; prints what the reader
+/// ignored or repaired in the file ([`warn_notes`]).
 pub fn load_map(path: Option<&Path>, opts: &MapOptions) -> Result<EnvMap> {
-    match path {
-        Some(p) => envmap::load(p, &opts.load_options()),
-        None => load_embedded(opts),
+    let map = match path {
+        Some(p) => envmap::load(p, &opts.load_options())?,
+        None => load_embedded(opts)?,
+    };
+    warn_notes(&map);
+    Ok(map)
+}
+
+/// Prints each of the map's `source.notes` once, as `envquad: warning: <file>: <note>` on
+/// stderr (the rule file records them too).
+pub fn warn_notes(map: &EnvMap) {
+    for note in &map.source.notes {
+        eprintln!("envquad: warning: {}: {note}", map.source.file);
     }
 }
 
@@ -144,6 +155,7 @@ pub fn load_embedded(opts: &MapOptions) -> Result<EnvMap> {
             rgbe_decoding: loaded.meta.rgbe_decoding,
             clamped_negative_pixels: loaded.meta.clamped_negative_pixels,
             zeroed_nonfinite_pixels: loaded.meta.zeroed_nonfinite_pixels,
+            notes: loaded.meta.warnings,
         },
     })
 }

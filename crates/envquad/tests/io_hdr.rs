@@ -376,3 +376,69 @@ fn writer_refuses_nonfinite_and_empty() {
     assert!(!p.exists());
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }
+
+/// Headers as real tools write them, reconstructed from each writer's source (FreeImage's
+/// `PluginHDR.cpp`, ImageMagick's `coders/hdr.c`, Blender's `radiance_hdr.cc`, Bruce Walter's
+/// `rgbe.c` as used by OpenImageIO, Radiance's `rpict`/`pfilt`) or from files they wrote:
+/// (writer, header up to the resolution line, the EXPOSURE product, warnings expected).
+fn header_corpus() -> Vec<(&'static str, String, Option<f64>, usize)> {
+    let res = "-Y 4 +X 9\n";
+    vec![
+        ("FreeImage 3.9", format!("#?RADIANCE\n# Made with FreeImage 3.9.3\nFORMAT=32-bit_rle_rgbe\nGAMMA=1\nEXPOSURE=0\n\n{res}"), None, 1),
+        ("Photoshop", format!("#?RADIANCE\n# Made with Adobe Photoshop\nGAMMA=1\nPRIMARIES=0 0 0 0 0 0 0 0\nFORMAT=32-bit_rle_rgbe\n\n{res}"), None, 0),
+        ("HDRShop", format!("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n{res}"), None, 0),
+        ("PTGui", format!("#?RADIANCE\n# Made with PTGui\nSOFTWARE=PTGui 12.24\nFORMAT=32-bit_rle_rgbe\nEXPOSURE=1.000000\n\n{res}"), Some(1.0), 0),
+        ("Blender", format!("#?RADIANCE\n# Created with Blender\nEXPOSURE=          1.0000000000000\nFORMAT=32-bit_rle_rgbe\n\n{res}"), Some(1.0), 0),
+        ("Blender, CRLF", format!("#?RADIANCE\n# Created with Blender\nEXPOSURE=          2.0000000000000\nFORMAT=32-bit_rle_rgbe\n\n{res}").replace('\n', "\r\n"), Some(2.0), 0),
+        ("ImageMagick", format!("#?RADIANCE\n#comment\nGAMMA=1\nPRIMARIES=0.64 0.33 0.3 0.6 0.15 0.06 0.3127 0.329\nFORMAT=32-bit_rle_rgbe\n\n{res}"), None, 0),
+        ("OpenImageIO (rgbe.c)", format!("#?RGBE\nGAMMA=1\nEXPOSURE=1\nFORMAT=32-bit_rle_rgbe\n\n{res}"), Some(1.0), 0),
+        (
+            "Radiance rpict | pfilt",
+            format!(
+                "#?RADIANCE\noconv sky.rad scene.rad\nrpict -vta -vp 0 0 0 -vd 0 1 0 -vu 0 0 1 -vh 180 -vv 180 -x 9 -y 4\nVIEW= -vta -vp 0 0 0 -vd 0 1 0 -vu 0 0 1 -vh 180 -vv 180\nSOFTWARE= RADIANCE 5.4a\nFORMAT=32-bit_rle_rgbe\n\tpfilt -e 4 -1\nEXPOSURE=4.000000e+00\nPIXASPECT=1.000\nCOLORCORR= 1 1 1\nexposure = 0.125\n\n{res}"
+            ),
+            Some(0.5),
+            0,
+        ),
+        ("a blank line inside the header", format!("#?RADIANCE\n# comment\n\nFORMAT=32-bit_rle_rgbe\nEXPOSURE=0\nEXPOSURE=-2\nEXPOSURE=4\n\n\n{res}"), Some(4.0), 1),
+    ]
+}
+
+#[test]
+fn headers_real_tools_write_are_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let img = rgbe_exact(9, 4);
+    let p = dir.path().join("plain.hdr");
+    write_hdr(&p, &img).unwrap();
+    let bytes = std::fs::read(&p).unwrap();
+    let res = b"-Y 4 +X 9\n";
+    let pixels = &bytes[bytes.windows(res.len()).position(|w| w == res).unwrap() + res.len()..];
+    for (writer, header, exposure, warnings) in header_corpus() {
+        let file = [header.as_bytes(), pixels].concat();
+        let li = read_image_bytes(&file, Path::new("tool.hdr"), &ReadOptions::default()).unwrap_or_else(|e| panic!("{writer}: {e}"));
+        assert_eq!(li.meta.exposure, exposure, "{writer}");
+        assert_eq!(li.meta.warnings.len(), warnings, "{writer}: {:?}", li.meta.warnings);
+        let e = exposure.unwrap_or(1.0) as f32;
+        for (i, (got, want)) in li.image.data.iter().zip(&img.data).enumerate() {
+            for c in 0..3 {
+                // Division by a power of two is exact.
+                assert_eq!(got[c], want[c] / e, "{writer}: pixel {i} channel {c}");
+            }
+        }
+    }
+}
+
+#[test]
+fn freeimage_exposure_zero_is_ignored_with_one_warning() {
+    let file = flat_hdr_file("GAMMA=1\nEXPOSURE=0\nEXPOSURE=0\n", "-Y 1 +X 1", &[[128, 64, 0, 129]]);
+    let li = read_image_bytes(&file, Path::new("fi.hdr"), &ReadOptions::default()).unwrap();
+    assert_eq!(li.meta.exposure, None);
+    assert_eq!(li.meta.warnings, vec!["EXPOSURE=0, EXPOSURE=0 ignored: EXPOSURE must be a positive number (some writers, e.g. FreeImage, put 0 for none); pixel values taken as stored".to_string()]);
+    assert_eq!(li.image.data[0], [128.5 / 128.0, 64.5 / 128.0, 0.5 / 128.0]);
+    // Unreadable and non-finite values are ignored the same way.
+    for bad in ["EXPOSURE=abc", "EXPOSURE=nan", "EXPOSURE=inf", "EXPOSURE="] {
+        let file = flat_hdr_file(&format!("{bad}\n"), "-Y 1 +X 1", &[[128, 64, 0, 129]]);
+        let li = read_image_bytes(&file, Path::new("fi.hdr"), &ReadOptions::default()).unwrap();
+        assert_eq!((li.meta.exposure, li.meta.warnings.len()), (None, 1), "{bad}");
+    }
+}

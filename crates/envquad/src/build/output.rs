@@ -49,17 +49,7 @@ pub(crate) fn make_rule(sites: &[Vec3], cells: &[Cell]) -> Rule {
 }
 
 pub(crate) fn source_of(map: &EnvMap) -> RuleSource {
-    RuleSource {
-        file: map.source.file.clone(),
-        width: map.width(),
-        height: map.height(),
-        projection: map.projection.name().to_string(),
-        rotate_deg: map.world_from_env.rotate_deg,
-        up: map.world_from_env.up.name().into(),
-        rgbe_decoding: map.source.rgbe_decoding.clone(),
-        clamped_negative_pixels: map.source.clamped_negative_pixels,
-        zeroed_nonfinite_pixels: map.source.zeroed_nonfinite_pixels,
-    }
+    RuleSource::of_map(map)
 }
 
 pub(crate) fn method_of(p: &BuildParams) -> Map<String, Value> {

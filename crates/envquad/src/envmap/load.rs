@@ -137,6 +137,7 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<EnvMap> {
             rgbe_decoding: meta.rgbe_decoding,
             clamped_negative_pixels: meta.clamped_negative_pixels,
             zeroed_nonfinite_pixels: meta.zeroed_nonfinite_pixels,
+            notes: meta.warnings,
         },
     })
 }
@@ -240,10 +241,12 @@ fn read_face_set(files: &[PathBuf; 6], opts: &ReadOptions) -> Result<LoadedImage
     let mut meta = faces[0].meta.clone();
     meta.clamped_negative_pixels = 0;
     meta.zeroed_nonfinite_pixels = 0;
-    for li in &faces {
+    meta.warnings.clear();
+    for (f, li) in files.iter().zip(&faces) {
         data.extend_from_slice(&li.image.data);
         meta.clamped_negative_pixels += li.meta.clamped_negative_pixels;
         meta.zeroed_nonfinite_pixels += li.meta.zeroed_nonfinite_pixels;
+        meta.warnings.extend(li.meta.warnings.iter().map(|w| format!("{}: {w}", f.display())));
     }
     meta.exr_envmap = None;
     meta.exr_projection = None;

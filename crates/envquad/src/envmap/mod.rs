@@ -75,6 +75,9 @@ pub struct SourceInfo {
     pub clamped_negative_pixels: u64,
     /// Pixels with NaN/Inf that were set to 0 on load (only when asked for).
     pub zeroed_nonfinite_pixels: u64,
+    /// What the reader ignored or repaired in the file ([`crate::io::ImageMeta::warnings`]).
+    #[serde(skip_serializing_if = "Vec::is_empty", default)]
+    pub notes: Vec<String>,
 }
 
 /// An HDR environment map in some [`Projection`].

@@ -11,6 +11,10 @@
 //! Header lines read: `FORMAT=32-bit_rle_rgbe` and `FORMAT=32-bit_rle_xyze` (no `FORMAT`
 //! line means RGBE, as in Radiance); `EXPOSURE=` (several multiply; pixel values are
 //! divided by the product, which Radiance defines as the factor already applied to them).
+//! An `EXPOSURE=` that is not a positive number (FreeImage writes `EXPOSURE=0` for none) is
+//! ignored, with one warning in [`ImageMeta::warnings`]. The header variants of Photoshop,
+//! HDRShop, PTGui, Blender, ImageMagick, OpenImageIO, FreeImage and Radiance's own tools
+//! are read (see `parse_header`; `tests/io_hdr.rs` holds one header of each).
 //! Ignored, by design: `PRIMARIES=` (RGBE pixels are taken to be linear Rec. 709, as every
 //! renderer writing them assumes), `COLORCORR=` (a per-channel correction that display
 //! programs apply; the pixel values are returned as stored), `PIXASPECT=`, `VIEW=`,
@@ -61,8 +65,9 @@ const MIN_RLE_SCANLINE: usize = 8;
 const MAX_RLE_SCANLINE: usize = 0x7fff;
 
 /// The pixel colour encoding a `FORMAT=` line declares.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 enum ColorFormat {
+    #[default]
     Rgbe,
     Xyze,
 }
@@ -88,6 +93,8 @@ struct Header {
     orientation: Orientation,
     /// Offset of the first pixel byte.
     data_start: usize,
+    /// What was ignored, for [`ImageMeta::warnings`].
+    warnings: Vec<String>,
 }
 
 /// Why a scanline could not be decoded.
@@ -189,6 +196,7 @@ pub(crate) fn decode(bytes: &[u8], path: &Path, convention: RgbeConvention) -> R
     let used: Vec<&str> = (0..3).filter(|&i| kinds[i]).map(|i| names[i]).collect();
     meta.compression = Some(used.join("+"));
     meta.exposure = header.exposure;
+    meta.warnings = header.warnings;
     Ok((image, meta))
 }
 
@@ -223,6 +231,11 @@ fn xyz_to_rgb(xyz: [f64; 3]) -> [f64; 3] {
 }
 
 /// Parses the header and resolution line.
+///
+/// Lenient where writers differ, as Radiance's own `getheader` is: any `#?` identifier
+/// (`#?RADIANCE`, `#?RGBE`), `#` comments, lines without `=` (Radiance tools record their
+/// command lines there), `KEY = value` with spaces, keys in any case, CRLF line ends, and
+/// extra blank lines before the resolution line. Unknown keys are ignored.
 fn parse_header(bytes: &[u8], path: &Path) -> Result<Header> {
     let mut pos = 0usize;
     let mut next_line = |what: &str| -> Result<&[u8]> {
@@ -238,19 +251,61 @@ fn parse_header(bytes: &[u8], path: &Path) -> Result<Header> {
     if !first.starts_with(b"#?") {
         return Err(Error::format(path, "not a Radiance file: the first line does not start with \"#?\""));
     }
-    let mut color = ColorFormat::Rgbe;
-    let mut exposure: Option<f64> = None;
-    loop {
-        let line = next_line("header")?;
-        if line.iter().all(|b| b.is_ascii_whitespace()) {
-            break;
-        }
+    let mut fields = HeaderFields::default();
+    let mut in_header = true;
+    let res = loop {
+        let line = next_line(if in_header { "header" } else { "resolution line" })?;
         let text = String::from_utf8_lossy(line);
         let text = text.trim();
-        if let Some(v) = text.strip_prefix("FORMAT=") {
-            color = match v.trim() {
-                "32-bit_rle_rgbe" => ColorFormat::Rgbe,
-                "32-bit_rle_xyze" => ColorFormat::Xyze,
+        if text.is_empty() {
+            in_header = false;
+            continue;
+        }
+        if in_header || (text.starts_with('#') || text.contains('=')) && parse_resolution(text).is_none() {
+            // Still the header (or a header line after a stray blank line: a resolution line
+            // never starts with '#' or holds '=').
+            fields.read_line(text, path)?;
+            continue;
+        }
+        break text.to_string();
+    };
+    let (width, height, orientation) =
+        parse_resolution(&res).ok_or_else(|| Error::format(path, format!("bad resolution line {res:?} (expected e.g. \"-Y 512 +X 1024\")")))?;
+    check_dimensions(path, width, height)?;
+    let mut warnings = Vec::new();
+    if !fields.ignored_exposures.is_empty() {
+        warnings.push(format!(
+            "{} ignored: EXPOSURE must be a positive number (some writers, e.g. FreeImage, put 0 for none); pixel values taken as stored",
+            fields.ignored_exposures.join(", ")
+        ));
+    }
+    Ok(Header { color: fields.color, exposure: fields.exposure, width: width as usize, height: height as usize, orientation, data_start: pos, warnings })
+}
+
+/// The header lines' values, as they are read.
+#[derive(Default)]
+struct HeaderFields {
+    color: ColorFormat,
+    /// Product of the usable `EXPOSURE=` values.
+    exposure: Option<f64>,
+    /// `EXPOSURE=` lines that are not a positive number, as written.
+    ignored_exposures: Vec<String>,
+}
+
+impl HeaderFields {
+    /// Reads one non-blank header line (trimmed).
+    fn read_line(&mut self, text: &str, path: &Path) -> Result<()> {
+        if text.starts_with('#') {
+            return Ok(());
+        }
+        let Some((key, value)) = text.split_once('=') else {
+            return Ok(()); // a program's command line
+        };
+        let (key, value) = (key.trim(), value.trim());
+        if key.eq_ignore_ascii_case("FORMAT") {
+            self.color = match value {
+                v if v.eq_ignore_ascii_case("32-bit_rle_rgbe") => ColorFormat::Rgbe,
+                v if v.eq_ignore_ascii_case("32-bit_rle_xyze") => ColorFormat::Xyze,
                 other => {
                     return Err(Error::unsupported(
                         path,
@@ -258,20 +313,16 @@ fn parse_header(bytes: &[u8], path: &Path) -> Result<Header> {
                     ))
                 }
             };
-        } else if let Some(v) = text.strip_prefix("EXPOSURE=") {
-            let e: f64 = v.trim().parse().map_err(|_| Error::format(path, format!("unreadable header line {text:?}")))?;
-            if !(e.is_finite() && e > 0.0) {
-                return Err(Error::format(path, format!("EXPOSURE must be a positive number, found {text:?}")));
+        } else if key.eq_ignore_ascii_case("EXPOSURE") {
+            // Radiance reads the value with atof: the first number on the line.
+            let e = value.split_whitespace().next().and_then(|t| t.parse::<f64>().ok());
+            match e {
+                Some(e) if e.is_finite() && e > 0.0 => self.exposure = Some(self.exposure.unwrap_or(1.0) * e),
+                _ => self.ignored_exposures.push(format!("EXPOSURE={value}")),
             }
-            exposure = Some(exposure.unwrap_or(1.0) * e);
         }
+        Ok(())
     }
-    let res_line = next_line("resolution line")?;
-    let res = String::from_utf8_lossy(res_line).into_owned();
-    let (width, height, orientation) =
-        parse_resolution(&res).ok_or_else(|| Error::format(path, format!("bad resolution line {res:?} (expected e.g. \"-Y 512 +X 1024\")")))?;
-    check_dimensions(path, width, height)?;
-    Ok(Header { color, exposure, width: width as usize, height: height as usize, orientation, data_start: pos })
 }
 
 /// `"-Y 512 +X 1024"` → (width 1024, height 512, orientation); `None` if malformed.
@@ -579,8 +630,9 @@ mod tests {
         assert!(e.to_string().contains("truncated"), "{e}");
         let e = decode(b"#?RADIANCE\nFORMAT=16-bit_rgb\n\n-Y 1 +X 1\n\0\0\0\0", p(), RgbeConvention::Radiance).unwrap_err();
         assert!(matches!(e, Error::Unsupported { .. }), "{e:?}");
-        let e = decode(b"#?RADIANCE\nEXPOSURE=-1\n\n-Y 1 +X 1\n\0\0\0\0", p(), RgbeConvention::Radiance).unwrap_err();
-        assert!(e.to_string().contains("EXPOSURE"), "{e}");
+        let (_, meta) = decode(b"#?RADIANCE\nEXPOSURE=-1\nEXPOSURE=0\n\n-Y 1 +X 1\n\0\0\0\0", p(), RgbeConvention::Radiance).unwrap();
+        assert_eq!((meta.exposure, meta.warnings.len()), (None, 1), "{meta:?}");
+        assert!(meta.warnings[0].starts_with("EXPOSURE=-1, EXPOSURE=0 ignored"), "{:?}", meta.warnings);
         // A tiny EXPOSURE overflows finite pixels: the header is named, not NaN pixels.
         let e = decode(b"#?RADIANCE\nEXPOSURE=1e-300\n\n-Y 1 +X 2\n\x80\x80\x80\x81\0\0\0\0", p(), RgbeConvention::Radiance).unwrap_err();
         assert!(e.to_string().contains("EXPOSURE=1e-300 in the header scales 1 pixel(s) beyond the float range"), "{e}");

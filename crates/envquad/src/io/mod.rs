@@ -144,6 +144,9 @@ pub struct ImageMeta {
     /// For Radiance files with `EXPOSURE=` lines: their product, which the pixel values
     /// have already been divided by.
     pub exposure: Option<f64>,
+    /// What the reader ignored or repaired in the file's header, one sentence each (an
+    /// `EXPOSURE=0` line, say); recorded in a rule's `source.notes` and printed by the CLI.
+    pub warnings: Vec<String>,
 }
 
 impl ImageMeta {
@@ -159,6 +162,7 @@ impl ImageMeta {
             clamped_negative_pixels: 0,
             zeroed_nonfinite_pixels: 0,
             exposure: None,
+            warnings: Vec::new(),
         }
     }
 }

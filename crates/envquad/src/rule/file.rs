@@ -278,7 +278,7 @@ mod tests {
     fn sample() -> RuleSet {
         let l = |d: Vec3, w: f64| Light { direction: d, weight_rgb: [w, w * 0.5, w * 0.25], solid_angle_sr: 1.5, cone_angle_deg: 12.0 };
         RuleSet {
-            source: RuleSource { file: "a.hdr".into(), width: 8, height: 4, projection: "latlong".into(), rotate_deg: 0.0, up: "y".into(), rgbe_decoding: None, clamped_negative_pixels: 0, zeroed_nonfinite_pixels: 0 },
+            source: RuleSource { file: "a.hdr".into(), width: 8, height: 4, projection: "latlong".into(), rotate_deg: 0.0, up: "y".into(), rgbe_decoding: None, clamped_negative_pixels: 0, zeroed_nonfinite_pixels: 0, notes: vec![] },
             method: json!({"name": "incremental", "n": 2}).as_object().unwrap().clone(),
             total_rgb: [3.0, 1.5, 0.75],
             rules: vec![Rule { lights: vec![l(Vec3::Y, 1.0), l(-Vec3::Y, 2.0)] }],

@@ -80,9 +80,30 @@ pub struct RuleSource {
     /// (`--zero-nonfinite`); older files lack it, which reads as 0.
     #[serde(default)]
     pub zeroed_nonfinite_pixels: u64,
+    /// What the map's reader ignored or repaired in the file, one sentence each (an
+    /// `EXPOSURE=0` header line, say); absent when nothing was.
+    #[serde(skip_serializing_if = "Vec::is_empty", default)]
+    pub notes: Vec<String>,
 }
 
 impl RuleSource {
+    /// The source of a rule built on `map`: its file, size, projection, orientation and
+    /// what its reader recorded.
+    pub fn of_map(map: &crate::envmap::EnvMap) -> RuleSource {
+        RuleSource {
+            file: map.source.file.clone(),
+            width: map.width(),
+            height: map.height(),
+            projection: map.projection.name().to_string(),
+            rotate_deg: map.world_from_env.rotate_deg,
+            up: map.world_from_env.up.name().into(),
+            rgbe_decoding: map.source.rgbe_decoding.clone(),
+            clamped_negative_pixels: map.source.clamped_negative_pixels,
+            zeroed_nonfinite_pixels: map.source.zeroed_nonfinite_pixels,
+            notes: map.source.notes.clone(),
+        }
+    }
+
     /// `None` when the rule was built for a map in orientation `w` (same up axis, and the
     /// same rotation about +Y modulo 360°: a rule built at 0° fits a map rotated 360°), else
     /// what differs, in one line for an error message.
