@@ -51,7 +51,7 @@ fn run_in_pool(a: EmbedArgs) -> Result<()> {
     let set = envquad::rule::read_rule_file(&a.rule)?;
     // The pixels written do not depend on the orientation: read the map in the rule's, so
     // that only the size, projection and total are compared.
-    let opts = MapOptions { projection: a.projection, up: None, rotate_deg: None, zero_nonfinite: a.zero_nonfinite, rgbe: a.rgbe.clone() };
+    let opts = MapOptions { projection: a.projection, up: None, rotate_deg: None, zero_nonfinite: a.zero_nonfinite, rgbe: a.rgbe.clone(), color_space: None };
     let map = load_map(Some(&a.map), &opts.or_rule_source(&set.source))?;
     if !a.force {
         if let Err(Error::InvalidInput { context, message }) = check_rule_for_map(&map, &set, &a.rule) {

@@ -70,6 +70,11 @@ pub fn run(a: ExportArgs) -> Result<()> {
             Error::InvalidArgument(m) => Error::invalid_argument(format!("{m} in {}", a.rule.display())),
             other => other,
         })?;
+    // What the target reads differently from how the rule was built: one line each, on
+    // stderr (docs/EXPORTS.md, "Colours and RGBE decoding").
+    if let Some(note) = envquad::export::readers::color_note(&set.source, a.target) {
+        eprintln!("envquad: warning: {}: {note}", a.rule.display());
+    }
     let text = export(&selection, a.target, &opts)?;
     write_export(&a.output, &text)?;
     if !a.quiet {

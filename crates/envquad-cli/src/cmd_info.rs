@@ -38,6 +38,8 @@ fn run_in_pool(a: InfoArgs) -> Result<()> {
         o.insert("clamped_negative_pixels".into(), map.source.clamped_negative_pixels.into());
         o.insert("zeroed_nonfinite_pixels".into(), map.source.zeroed_nonfinite_pixels.into());
         o.insert("rotate_deg".into(), map.world_from_env.rotate_deg.into());
+        o.insert("color".into(), serde_json::to_value(&map.source.color).unwrap());
+        o.insert("notes".into(), serde_json::to_value(&map.source.notes).unwrap());
         println!("{}", serde_json::to_string_pretty(&v).expect("json"));
         return Ok(());
     }
@@ -49,6 +51,15 @@ fn run_in_pool(a: InfoArgs) -> Result<()> {
     row("resolution", format!("{} x {}", s.width, s.height));
     row("projection", s.projection.name().to_string());
     row("channels", "RGB (linear)".to_string());
+    let (declared, conversion) = match &map.source.color {
+        None => ("none (read as Rec.709 primaries, D65 white)".to_string(), "none (working space rec709)".to_string()),
+        Some(c) => (
+            c.declared.map_or_else(|| "none (read as Rec.709 primaries, D65 white)".to_string(), |d| d.describe()),
+            format!("{} (working space {})", c.conversion, c.working_space),
+        ),
+    };
+    row("declared primaries", declared);
+    row("color conversion", conversion);
     row("luminance min/mean/max", format!("{:.6e} / {:.6e} / {:.6e}  (median {:.6e})", s.min_luminance, s.mean_luminance, s.max_luminance, s.median_luminance));
     row("total ∫ L dω (RGB)", format!("[{:.6e}, {:.6e}, {:.6e}]  (luminance {:.6e})", s.total_rgb[0], s.total_rgb[1], s.total_rgb[2], s.total_luminance));
     row("dynamic range", format!("{:.4e}", s.dynamic_range));

@@ -3,7 +3,7 @@
 use clap::Args;
 use envquad::envmap::{self, EnvMap, LoadOptions, Projection, SourceInfo};
 use envquad::build::{build, BuildOutput, BuildParams, Moments};
-use envquad::io::{NonFinitePolicy, ReadOptions, RgbeConvention};
+use envquad::io::{ColorSpace, NonFinitePolicy, ReadOptions, RgbeConvention};
 use envquad::rule::{RuleSet, RuleSource};
 use envquad::sphere::{UpAxis, WorldFromEnv};
 use envquad::{Error, Result};
@@ -36,6 +36,9 @@ pub struct MapOptions {
     /// RGBE mantissa decoding for Radiance .hdr: radiance = (m+0.5)·2^(e−136), truncate = m·2^(e−136) [default: radiance].
     #[arg(long, value_parser = ["radiance", "truncate"])]
     pub rgbe: Option<String>,
+    /// Working space the map's colours are converted to from the primaries it declares (EXR chromaticities, Radiance PRIMARIES=; none declared: Rec.709), with Bradford adaptation of the white: rec709 (linear Rec.709/sRGB, D65), acescg (AP1), aces2065-1 (AP0), as-is (no conversion) [default: rec709].
+    #[arg(long = "color-space", value_parser = ["rec709", "acescg", "aces2065-1", "as-is"])]
+    pub color_space: Option<String>,
 }
 
 /// Parses a projection name ([`Projection::parse`], whose error names the choices) and tells
@@ -74,13 +77,14 @@ impl MapOptions {
         ReadOptions {
             nonfinite: if self.zero_nonfinite { NonFinitePolicy::Zero } else { NonFinitePolicy::Error },
             rgbe: if self.rgbe.as_deref() == Some("truncate") { RgbeConvention::Truncate } else { RgbeConvention::Radiance },
+            color: self.color_space.as_deref().and_then(ColorSpace::parse).unwrap_or_default(),
         }
     }
     pub fn load_options(&self) -> LoadOptions {
         LoadOptions { projection: self.projection, up: self.up(), rotate_deg: self.rotate_deg(), read: self.read_options() }
     }
     /// These options with what was not given taken from the rule's recorded `source`: its
-    /// rotation, up axis and RGBE decoding — so that the map is read as it was for
+    /// rotation, up axis, RGBE decoding and colour space — so that the map is read as it was for
     /// `envquad build`, and its total ∫ L dω can be compared with the rule's.
     pub fn or_rule_source(&self, src: &RuleSource) -> MapOptions {
         MapOptions {
@@ -89,6 +93,7 @@ impl MapOptions {
             rotate_deg: self.rotate_deg.or(Some(src.rotate_deg)),
             zero_nonfinite: self.zero_nonfinite,
             rgbe: self.rgbe.clone().or(recorded_rgbe(src)),
+            color_space: self.color_space.clone().or(src.color.as_ref().map(|c| c.working_space.clone())),
         }
     }
 }
@@ -156,6 +161,7 @@ pub fn load_embedded(opts: &MapOptions) -> Result<EnvMap> {
             clamped_negative_pixels: loaded.meta.clamped_negative_pixels,
             zeroed_nonfinite_pixels: loaded.meta.zeroed_nonfinite_pixels,
             notes: loaded.meta.warnings,
+            color: loaded.meta.color,
         },
     })
 }

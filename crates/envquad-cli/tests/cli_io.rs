@@ -43,6 +43,73 @@ fn freeimage_exposure_zero_warns_once_and_is_recorded_in_the_rule() {
     let rule2 = dir.path().join("r2.json");
     ok(&envquad(&["build", s(&plain), "-n", "4", "-q", "-o", s(&rule2)]));
     let v2: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&rule2).unwrap()).unwrap();
-    assert_eq!(v["total_rgb"], v2["total_rgb"]);
+    assert_eq!(v["total"], v2["total"]);
     assert!(v2["source"].get("notes").is_none(), "{}", v2["source"]);
+}
+
+fn rule_json(p: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+const AP1_LINE: &str = "PRIMARIES=0.713 0.293 0.165 0.830 0.128 0.044 0.32168 0.33767\n";
+
+#[test]
+fn declared_primaries_are_shown_converted_recorded_and_warned_about_on_export() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = write_hdr_with_header(dir.path(), "ap1.hdr", AP1_LINE);
+    let info = ok(&envquad(&["info", s(&map)]));
+    assert!(info.contains("declared primaries      ACES AP1 primaries, ACES white"), "{info}");
+    assert!(info.contains("Bradford adaptation from white (0.32168, 0.33767) to (0.3127, 0.329)"), "{info}");
+    let j: serde_json::Value = serde_json::from_str(&ok(&envquad(&["info", s(&map), "--json"]))).unwrap();
+    assert_eq!(j["color"]["declared"]["green"], serde_json::json!([0.165, 0.83]));
+    assert_eq!(j["color"]["working_space"], "rec709");
+    // The undeclared map's info says so.
+    let plain = ok(&envquad(&["info", s(&dir.path().join("plain_ap1.hdr"))]));
+    assert!(plain.contains("declared primaries      none (read as Rec.709 primaries, D65 white)"), "{plain}");
+
+    let rule = dir.path().join("r.json");
+    ok(&envquad(&["build", s(&map), "-n", "4", "-q", "-o", s(&rule)]));
+    let src = &rule_json(&rule)["source"];
+    assert_eq!(src["color"]["working_space"], "rec709");
+    assert_eq!(src["color"]["matrix"].as_array().unwrap().len(), 3);
+    // The converted total is the stored one times the recorded matrix (the ACEScg → sRGB
+    // matrix published with the ACES tools, to 5 digits); no pixel leaves the gamut here.
+    let plain_rule = dir.path().join("p.json");
+    ok(&envquad(&["build", s(&dir.path().join("plain_ap1.hdr")), "-n", "4", "-q", "-o", s(&plain_rule)]));
+    let (t, tp) = (rule_json(&rule)["total"].clone(), rule_json(&plain_rule)["total"].clone());
+    let published = [[1.70505, -0.62179, -0.08326], [-0.13026, 1.14080, -0.01055], [-0.02400, -0.12897, 1.15297]];
+    let m = &src["color"]["matrix"];
+    for i in 0..3 {
+        let mut want = 0.0;
+        for j in 0..3 {
+            assert!((m[i][j].as_f64().unwrap() - published[i][j]).abs() < 2e-4, "{m}");
+            want += m[i][j].as_f64().unwrap() * tp[j].as_f64().unwrap();
+        }
+        assert!((t[i].as_f64().unwrap() - want).abs() < 1e-5 * want, "{t} vs M·{tp}");
+    }
+
+    let export = |rule: &Path, to: &str| envquad(&["export", s(rule), "--to", to, "-q", "-o", s(&dir.path().join(format!("out_{to}")))]);
+    let e = stderr(&export(&rule, "blender"));
+    assert!(e.starts_with("envquad: warning: ") && e.contains("which blender ignores"), "{e}");
+    let e = stderr(&export(&rule, "mitsuba"));
+    assert!(e.contains("without chromatic adaptation"), "{e}");
+    assert_eq!(stderr(&export(&rule, "csv")), "");
+    assert_eq!(stderr(&export(&plain_rule, "blender")), "");
+
+    // Weights in ACEScg: every target but CSV reads them as Rec.709.
+    let aces = dir.path().join("aces.json");
+    ok(&envquad(&["build", s(&map), "-n", "4", "-q", "--color-space", "acescg", "-o", s(&aces)]));
+    assert_eq!(rule_json(&aces)["source"]["color"]["working_space"], "acescg");
+    let e = stderr(&export(&aces, "gltf"));
+    assert!(e.contains("the rule's weights are RGB in ACES AP1 primaries, ACES white (working space acescg)"), "{e}");
+    // eval reads the map in the rule's recorded working space: the totals agree.
+    let ev = envquad(&["eval", s(&map), s(&aces)]);
+    ok(&ev);
+    assert!(!stderr(&ev).contains("total"), "{}", stderr(&ev));
+    // as-is keeps the stored pixels.
+    let as_is = dir.path().join("asis.json");
+    ok(&envquad(&["build", s(&map), "-n", "4", "-q", "--color-space", "as-is", "-o", s(&as_is)]));
+    assert_eq!(rule_json(&as_is)["total"], tp);
+    let o = envquad(&["build", s(&map), "--color-space", "p3", "-o", s(&dir.path().join("x.json"))]);
+    assert_one_line_error(&o, 2, &["p3", "--color-space"]);
 }

@@ -138,6 +138,7 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<EnvMap> {
             clamped_negative_pixels: meta.clamped_negative_pixels,
             zeroed_nonfinite_pixels: meta.zeroed_nonfinite_pixels,
             notes: meta.warnings,
+            color: meta.color,
         },
     })
 }

@@ -78,6 +78,11 @@ pub struct SourceInfo {
     /// What the reader ignored or repaired in the file ([`crate::io::ImageMeta::warnings`]).
     #[serde(skip_serializing_if = "Vec::is_empty", default)]
     pub notes: Vec<String>,
+    /// What the file declared about its colours and how they were converted to the working
+    /// space ([`crate::io::ImageMeta::color`]); `None` when nothing was declared and the
+    /// working space is Rec. 709.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub color: Option<crate::io::ColorRecord>,
 }
 
 /// An HDR environment map in some [`Projection`].

@@ -36,6 +36,7 @@ pub mod frame;
 pub mod gltf;
 pub mod mitsuba;
 pub mod pbrt;
+pub mod readers;
 pub mod threejs;
 pub mod usd;
 

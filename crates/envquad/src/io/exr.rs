@@ -7,8 +7,9 @@
 //! sharing a layer (part name and/or `prefix.` of the channel names): an `R`,`G`,`B` group
 //! (any `A` ignored) is preferred, unprefixed first; otherwise a lone `Y` is read as gray.
 //! Luminance-chroma (`Y`,`RY`,`BY`) files and files with neither are
-//! [`Error::Unsupported`], listing the channels found. Chromaticities are not applied:
-//! pixels are taken to be linear Rec. 709.
+//! [`Error::Unsupported`], listing the channels found. The `chromaticities` attribute is
+//! reported in [`ImageMeta::declared_primaries`] and applied by the shared post-processing
+//! (`io/color.rs`); without it pixels are taken to be linear Rec. 709.
 //!
 //! The header is read and the size checked ([`super::MAX_PIXELS`]) before any pixel is
 //! decoded; corrupt or truncated files are [`Error::Format`] carrying `exr`'s message.
@@ -166,6 +167,10 @@ pub(crate) fn decode(bytes: &[u8], path: &Path) -> Result<(RgbImage, ImageMeta)>
     let data = decode_pixels(bytes, path, &meta.headers, &choice)?;
     let mut meta_out = ImageMeta::new(FileFormat::Exr, choice.label.clone());
     meta_out.compression = Some(compression_name(header.compression).to_string());
+    meta_out.declared_primaries = header.shared_attributes.chromaticities.map(|c| {
+        let xy = |v: ::exr::math::Vec2<f32>| [v.x() as f64, v.y() as f64];
+        super::Chromaticities { red: xy(c.red), green: xy(c.green), blue: xy(c.blue), white: xy(c.white) }
+    });
     let key = Text::new_or_panic(EXR_PROJECTION_ATTRIBUTE);
     let found = std::iter::once(header)
         .chain(meta.headers.iter())

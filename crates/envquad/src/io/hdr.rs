@@ -15,8 +15,9 @@
 //! ignored, with one warning in [`ImageMeta::warnings`]. The header variants of Photoshop,
 //! HDRShop, PTGui, Blender, ImageMagick, OpenImageIO, FreeImage and Radiance's own tools
 //! are read (see `parse_header`; `tests/io_hdr.rs` holds one header of each).
-//! Ignored, by design: `PRIMARIES=` (RGBE pixels are taken to be linear Rec. 709, as every
-//! renderer writing them assumes), `COLORCORR=` (a per-channel correction that display
+//! `PRIMARIES=` (eight numbers: red, green, blue and white xy) is reported in
+//! [`ImageMeta::declared_primaries`] and applied by the shared post-processing
+//! (`io/color.rs`); all zeros (Photoshop's) means none. Ignored, by design: `COLORCORR=` (a per-channel correction that display
 //! programs apply; the pixel values are returned as stored), `PIXASPECT=`, `VIEW=`,
 //! `SOFTWARE=` and comments.
 
@@ -95,6 +96,8 @@ struct Header {
     data_start: usize,
     /// What was ignored, for [`ImageMeta::warnings`].
     warnings: Vec<String>,
+    /// The `PRIMARIES=` line's chromaticities (an RGBE file's only).
+    primaries: Option<super::Chromaticities>,
 }
 
 /// Why a scanline could not be decoded.
@@ -197,6 +200,9 @@ pub(crate) fn decode(bytes: &[u8], path: &Path, convention: RgbeConvention) -> R
     meta.compression = Some(used.join("+"));
     meta.exposure = header.exposure;
     meta.warnings = header.warnings;
+    if header.color == ColorFormat::Rgbe {
+        meta.declared_primaries = header.primaries;
+    }
     Ok((image, meta))
 }
 
@@ -279,7 +285,8 @@ fn parse_header(bytes: &[u8], path: &Path) -> Result<Header> {
             fields.ignored_exposures.join(", ")
         ));
     }
-    Ok(Header { color: fields.color, exposure: fields.exposure, width: width as usize, height: height as usize, orientation, data_start: pos, warnings })
+    warnings.extend(fields.bad_primaries.map(|line| format!("{line} ignored: PRIMARIES must be 8 numbers (red, green, blue and white x y)")));
+    Ok(Header { color: fields.color, exposure: fields.exposure, width: width as usize, height: height as usize, orientation, data_start: pos, warnings, primaries: fields.primaries })
 }
 
 /// The header lines' values, as they are read.
@@ -290,6 +297,10 @@ struct HeaderFields {
     exposure: Option<f64>,
     /// `EXPOSURE=` lines that are not a positive number, as written.
     ignored_exposures: Vec<String>,
+    /// The last usable `PRIMARIES=` line; all zeros (Photoshop's) is none.
+    primaries: Option<super::Chromaticities>,
+    /// The last `PRIMARIES=` line that is not 8 numbers, as written.
+    bad_primaries: Option<String>,
 }
 
 impl HeaderFields {
@@ -319,6 +330,17 @@ impl HeaderFields {
             match e {
                 Some(e) if e.is_finite() && e > 0.0 => self.exposure = Some(self.exposure.unwrap_or(1.0) * e),
                 _ => self.ignored_exposures.push(format!("EXPOSURE={value}")),
+            }
+        } else if key.eq_ignore_ascii_case("PRIMARIES") {
+            let v: Vec<f64> = value.split_whitespace().filter_map(|t| t.parse().ok()).collect();
+            if v.len() != 8 || value.split_whitespace().count() != 8 {
+                self.bad_primaries = Some(format!("PRIMARIES={value}"));
+                self.primaries = None;
+            } else if v.iter().all(|&x| x == 0.0) {
+                self.primaries = None;
+            } else {
+                self.primaries = Some(super::Chromaticities { red: [v[0], v[1]], green: [v[2], v[3]], blue: [v[4], v[5]], white: [v[6], v[7]] });
+                self.bad_primaries = None;
             }
         }
         Ok(())

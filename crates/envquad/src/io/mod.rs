@@ -38,12 +38,14 @@
 //! ```
 
 mod atomic;
+mod color;
 mod exr;
 mod hdr;
 mod pfm;
 mod png;
 
 pub use self::atomic::{check_output_path, write_atomically, OutputBatch};
+pub use self::color::{conversion_matrix, Chromaticities, ColorRecord, ColorSpace, ACES_AP0, ACES_AP1, REC709};
 pub use self::exr::{write_exr, write_exr_envmap, EXR_PROJECTION_ATTRIBUTE};
 pub use self::hdr::{write_hdr, RgbeConvention};
 pub use self::pfm::write_pfm;
@@ -76,6 +78,9 @@ pub struct ReadOptions {
     pub nonfinite: NonFinitePolicy,
     /// How Radiance RGBE mantissas are decoded (default: Radiance's own `(m + 0.5)`).
     pub rgbe: RgbeConvention,
+    /// The working space the pixels are converted to from the primaries the file declares
+    /// (default: linear Rec. 709, D65; see [`ColorSpace`] and `io/color.rs`).
+    pub color: ColorSpace,
 }
 
 /// The file formats [`read_image`] understands.
@@ -147,6 +152,13 @@ pub struct ImageMeta {
     /// What the reader ignored or repaired in the file's header, one sentence each (an
     /// `EXPOSURE=0` line, say); recorded in a rule's `source.notes` and printed by the CLI.
     pub warnings: Vec<String>,
+    /// The primaries and white the file declares (OpenEXR `chromaticities`, Radiance
+    /// `PRIMARIES=`), as found; `None` when it declares none (Photoshop's all-zero
+    /// `PRIMARIES=` counts as none) or they were unusable (then a warning says why).
+    pub declared_primaries: Option<Chromaticities>,
+    /// How the colours were converted to [`ReadOptions::color`]; `None` when the file
+    /// declares nothing and the working space is Rec. 709 (nothing to record).
+    pub color: Option<ColorRecord>,
 }
 
 impl ImageMeta {
@@ -163,6 +175,8 @@ impl ImageMeta {
             zeroed_nonfinite_pixels: 0,
             exposure: None,
             warnings: Vec::new(),
+            declared_primaries: None,
+            color: None,
         }
     }
 }
@@ -200,7 +214,7 @@ pub fn read_image(path: &Path, opts: &ReadOptions) -> Result<LoadedImage> {
         if let Ok(header) = pfm::parse_header(&bytes, path) {
             drop(bytes);
             let (image, meta) = pfm::read_rows(file, len, &header, path)?;
-            return finish(path, image, meta, opts.nonfinite);
+            return finish(path, image, meta, opts);
         }
     }
     bytes.reserve_exact(usize::try_from(len).unwrap_or(0).saturating_sub(bytes.len()));
@@ -220,7 +234,7 @@ pub fn read_image_bytes(bytes: &[u8], name: &Path, opts: &ReadOptions) -> Result
         FileFormat::Hdr => hdr::decode(bytes, name, opts.rgbe)?,
         FileFormat::Pfm => pfm::decode(bytes, name)?,
     };
-    finish(name, image, meta, opts.nonfinite)
+    finish(name, image, meta, opts)
 }
 
 /// Writes `image` in the format its extension names (case-insensitive): `.exr` (float RGB,
@@ -301,9 +315,11 @@ pub(crate) fn check_dimensions(path: &Path, width: u64, height: u64) -> Result<(
     Ok(())
 }
 
-/// The post-processing every reader shares: clamp negatives to 0 and count them; refuse or
-/// zero NaN/Inf pixels per `policy`.
-fn finish(path: &Path, mut image: RgbImage, mut meta: ImageMeta, policy: NonFinitePolicy) -> Result<LoadedImage> {
+/// The post-processing every reader shares: refuse or zero NaN/Inf pixels per
+/// `opts.nonfinite`; convert the colours to `opts.color` ([`color`]); clamp negatives to 0
+/// and count them.
+fn finish(path: &Path, mut image: RgbImage, mut meta: ImageMeta, opts: &ReadOptions) -> Result<LoadedImage> {
+    let policy = opts.nonfinite;
     let nonfinite = image.data.iter().filter(|p| p.iter().any(|v| !v.is_finite())).count() as u64;
     if nonfinite > 0 && policy == NonFinitePolicy::Error {
         return Err(Error::invalid_input(
@@ -314,11 +330,26 @@ fn finish(path: &Path, mut image: RgbImage, mut meta: ImageMeta, policy: NonFini
             ),
         ));
     }
+    if nonfinite > 0 {
+        image.data.iter_mut().filter(|p| p.iter().any(|v| !v.is_finite())).for_each(|p| *p = [0.0; 3]);
+    }
+    if let Some(c) = meta.declared_primaries {
+        if let Some(why) = c.problem() {
+            meta.warnings.push(format!("the declared chromaticities ({}) are ignored: {why}; pixels taken as Rec.709", c.describe()));
+            meta.declared_primaries = None;
+        }
+    }
+    meta.color = color::plan(meta.declared_primaries, opts.color);
+    if let Some(m) = meta.color.as_ref().and_then(|c| c.matrix) {
+        color::convert_pixels(&mut image.data, &m);
+        let overflowing = image.data.iter().filter(|p| p.iter().any(|v| !v.is_finite())).count();
+        if overflowing > 0 {
+            return Err(Error::format(path, format!("{overflowing} pixel(s) leave the float range when converted to --color-space {}", opts.color.name())));
+        }
+    }
     let mut clamped = 0u64;
     for p in &mut image.data {
-        if p.iter().any(|v| !v.is_finite()) {
-            *p = [0.0; 3];
-        } else if p.iter().any(|&v| v < 0.0) {
+        if p.iter().any(|&v| v < 0.0) {
             clamped += 1;
             for v in p.iter_mut() {
                 *v = v.max(0.0);
@@ -364,7 +395,7 @@ mod tests {
     #[test]
     fn finish_clamps_negatives_and_counts_pixels_not_channels() {
         let img = RgbImage::from_data(3, 1, vec![[-1.0, -2.0, 3.0], [0.5, 0.5, 0.5], [1.0, -0.0, -1e-9]]);
-        let out = finish(name(), img, ImageMeta::new(FileFormat::Hdr, "RGB"), NonFinitePolicy::Error).unwrap();
+        let out = finish(name(), img, ImageMeta::new(FileFormat::Hdr, "RGB"), &ReadOptions::default()).unwrap();
         assert_eq!(out.meta.clamped_negative_pixels, 2);
         assert_eq!(out.image.data, vec![[0.0, 0.0, 3.0], [0.5, 0.5, 0.5], [1.0, 0.0, 0.0]]);
     }
@@ -372,7 +403,7 @@ mod tests {
     #[test]
     fn finish_refuses_nonfinite_with_count_and_file_name() {
         let img = RgbImage::from_data(4, 1, vec![[f32::NAN, 0.0, 0.0], [0.0, f32::INFINITY, 0.0], [1.0; 3], [0.0, 0.0, f32::NEG_INFINITY]]);
-        let err = finish(name(), img, ImageMeta::new(FileFormat::Hdr, "RGB"), NonFinitePolicy::Error).unwrap_err();
+        let err = finish(name(), img, ImageMeta::new(FileFormat::Hdr, "RGB"), &ReadOptions::default()).unwrap_err();
         assert!(matches!(err, Error::InvalidInput { .. }), "{err:?}");
         let msg = err.to_string();
         assert!(msg.contains("map.hdr") && msg.contains("3 pixels are NaN or infinite"), "{msg}");
@@ -382,7 +413,7 @@ mod tests {
     #[test]
     fn finish_zero_policy_zeroes_and_counts_nonfinite_separately_from_negatives() {
         let img = RgbImage::from_data(3, 1, vec![[f32::NAN, -1.0, 2.0], [-1.0, 1.0, 1.0], [2.0; 3]]);
-        let out = finish(name(), img, ImageMeta::new(FileFormat::Pfm, "RGB"), NonFinitePolicy::Zero).unwrap();
+        let out = finish(name(), img, ImageMeta::new(FileFormat::Pfm, "RGB"), &ReadOptions { nonfinite: NonFinitePolicy::Zero, ..Default::default() }).unwrap();
         assert_eq!(out.meta.zeroed_nonfinite_pixels, 1);
         assert_eq!(out.meta.clamped_negative_pixels, 1);
         assert_eq!(out.image.data, vec![[0.0; 3], [0.0, 1.0, 1.0], [2.0; 3]]);

@@ -140,6 +140,12 @@ pub(crate) fn parse_rule_document(text: &str) -> std::result::Result<RuleSet, St
 /// `source.up` is one of the two up axes, `source.projection` a projection envquad knows:
 /// any other value would make the rule's map ambiguous.
 fn check_source(s: &RuleSource) -> std::result::Result<(), String> {
+    if let Some(c) = &s.color {
+        if crate::io::ColorSpace::parse(&c.working_space).is_none() {
+            let names: Vec<&str> = crate::io::ColorSpace::ALL.iter().map(|c| c.name()).collect();
+            return Err(format!("source.color.working_space: '{}' is not a working space (expected one of {})", c.working_space, names.join(", ")));
+        }
+    }
     if s.up != "y" && s.up != "z" {
         return Err(format!("source.up: '{}' is not an up axis (expected 'y' or 'z')", s.up));
     }
@@ -278,7 +284,7 @@ mod tests {
     fn sample() -> RuleSet {
         let l = |d: Vec3, w: f64| Light { direction: d, weight_rgb: [w, w * 0.5, w * 0.25], solid_angle_sr: 1.5, cone_angle_deg: 12.0 };
         RuleSet {
-            source: RuleSource { file: "a.hdr".into(), width: 8, height: 4, projection: "latlong".into(), rotate_deg: 0.0, up: "y".into(), rgbe_decoding: None, clamped_negative_pixels: 0, zeroed_nonfinite_pixels: 0, notes: vec![] },
+            source: RuleSource { file: "a.hdr".into(), width: 8, height: 4, projection: "latlong".into(), rotate_deg: 0.0, up: "y".into(), rgbe_decoding: None, clamped_negative_pixels: 0, zeroed_nonfinite_pixels: 0, notes: vec![], color: None },
             method: json!({"name": "incremental", "n": 2}).as_object().unwrap().clone(),
             total_rgb: [3.0, 1.5, 0.75],
             rules: vec![Rule { lights: vec![l(Vec3::Y, 1.0), l(-Vec3::Y, 2.0)] }],

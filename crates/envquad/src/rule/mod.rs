@@ -84,6 +84,11 @@ pub struct RuleSource {
     /// `EXPOSURE=0` header line, say); absent when nothing was.
     #[serde(skip_serializing_if = "Vec::is_empty", default)]
     pub notes: Vec<String>,
+    /// The primaries the map declared and their conversion to the working space the weights
+    /// are in (`docs/FORMAT.md`); absent when the map declared none and the working space
+    /// is linear Rec. 709.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub color: Option<crate::io::ColorRecord>,
 }
 
 impl RuleSource {
@@ -101,6 +106,7 @@ impl RuleSource {
             clamped_negative_pixels: map.source.clamped_negative_pixels,
             zeroed_nonfinite_pixels: map.source.zeroed_nonfinite_pixels,
             notes: map.source.notes.clone(),
+            color: map.source.color.clone(),
         }
     }
 
