@@ -282,13 +282,15 @@ pub fn run(a: RenderArgs) -> Result<()> {
     let mut map_opts = map_options(&a.map_opts, env_desc.as_ref());
     let map_path = a.env.clone().or(env_desc.map(|e| e.path));
     let rule_path = a.rule.clone().or(desc.as_ref().and_then(|d| d.rule.clone()));
-    // A rule read before the map, so that the map is decoded as the rule's was (--rgbe).
+    // A rule read before the map, so that the map is decoded as the rule's was (--rgbe,
+    // --color-space).
     let rule_file = match (&rule_path, method.quadrature_mode()) {
         (Some(p), Some(_)) => Some(envquad::export::read_rule_or_embedded(p)?),
         _ => None,
     };
     if let Some(set) = &rule_file {
         map_opts.rgbe = map_opts.rgbe.or(recorded_rgbe(&set.source));
+        map_opts.color_space = map_opts.color_space.or(set.source.color.as_ref().map(|c| c.working_space.clone()));
     }
     let t0 = Instant::now();
     let map = load_map(map_path.as_deref(), &map_opts)?;

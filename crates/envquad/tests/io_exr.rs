@@ -439,3 +439,40 @@ fn nonfinite_exr_pixels() {
     assert_eq!(&li.image.data[5..9], &[[0.0; 3], [0.0; 3], [0.0; 3], [0.0, 1.0, 1.0]]);
 }
 
+
+/// Sets the level indices (x, y) of every chunk of a one-part tiled file to `level`.
+fn patch_tile_levels(bytes: &mut [u8], level: (i32, i32)) -> usize {
+    let mut cursor = Cursor::new(&bytes[..]);
+    let meta = exr::meta::MetaData::read_from_buffered(&mut cursor, false).unwrap();
+    let table = cursor.position() as usize;
+    let chunks = meta.headers[0].chunk_count;
+    for k in 0..chunks {
+        let start = u64::from_le_bytes(bytes[table + 8 * k..table + 8 * k + 8].try_into().unwrap()) as usize;
+        // tile x, tile y, level x, level y, size (i32 each).
+        bytes[start + 8..start + 12].copy_from_slice(&level.0.to_le_bytes());
+        bytes[start + 12..start + 16].copy_from_slice(&level.1.to_le_bytes());
+    }
+    chunks
+}
+
+#[test]
+fn tiled_chunk_with_a_level_index_beyond_the_levels_is_a_format_error_not_a_panic() {
+    // exr 1.74's compute_level_size asserts level < 64; envquad's DWA pre-check reached it
+    // through Header::get_absolute_block_pixel_coordinates.
+    let img = hdr_image();
+    for compression in [Compression::DWAA(None), Compression::DWAB(None), Compression::ZIP16, Compression::RLE] {
+        let good = rgb_bytes(&img, Kind::Half, compression, Blocks::Tiles(Vec2(16, 16)));
+        assert!(read_image_bytes(&good, Path::new("t.exr"), &ReadOptions::default()).is_ok());
+        for level in [(64, 64), (64, 0), (0, 64), (1 << 30, 1 << 30), (1, 1), (1, 0)] {
+            let mut bad = good.clone();
+            assert!(patch_tile_levels(&mut bad, level) > 1);
+            let r = std::panic::catch_unwind(|| read_image_bytes(&bad, Path::new("lvl.exr"), &ReadOptions::default()));
+            let e = r.unwrap_or_else(|_| panic!("{compression:?} level {level:?}: panicked")).unwrap_err();
+            assert!(matches!(e, Error::Format { .. }), "{compression:?} {level:?}: {e:?}");
+            assert!(e.to_string().contains("lvl.exr"), "{e}");
+        }
+    }
+    // A mip-mapped file's real levels still read (level 0).
+    let li = read_image_bytes(&levels_file(false), Path::new("levels.exr"), &ReadOptions::default()).unwrap();
+    assert_eq!((li.image.width, li.image.height), (40, 24));
+}

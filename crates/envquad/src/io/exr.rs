@@ -294,15 +294,45 @@ fn check_chunks(bytes: &[u8], path: &Path, meta: &MetaData, tables_start: usize)
                 Some(end) if end <= bytes.len() => end,
                 _ => return Err(bad(format!("of {size} bytes at byte {data_start} does not fit in the {}-byte file", bytes.len()))),
             };
+            let ints: Vec<i32> = (0..coords)
+                .map(|i| i32::from_le_bytes(bytes[start + 4 * (usize::from(multipart) + i)..][..4].try_into().unwrap()))
+                .collect();
+            if coords == 4 {
+                check_tile_levels(header, ints[2], ints[3]).map_err(bad)?;
+            }
             if matches!(header.compression, Compression::DWAA(_) | Compression::DWAB(_)) {
-                let ints: Vec<i32> = (0..coords)
-                    .map(|i| i32::from_le_bytes(bytes[start + 4 * (usize::from(multipart) + i)..][..4].try_into().unwrap()))
-                    .collect();
                 check_dwa_chunk(header, &ints, &bytes[data_start..end]).map_err(bad)?;
             }
         }
     }
     Ok(())
+}
+
+/// Refuses a tile chunk whose level indices are not levels of the part: `exr` 1.74 computes
+/// a level's size with `1 << level` behind an `assert!` (`meta::compute_level_size`, which
+/// panics from level 64), and the DWA check below and `exr`'s own block reader call it
+/// with the chunk's indices unchecked. Levels (OpenEXR file layout spec, "Tiles"): one for
+/// ONE_LEVEL, (l, l) for l below the mip-map level count, (lx, ly) below the rip-map counts
+/// of the width and height.
+fn check_tile_levels(header: &Header, level_x: i32, level_y: i32) -> std::result::Result<(), String> {
+    use ::exr::meta::attribute::LevelMode;
+    let ::exr::meta::BlockDescription::Tiles(tiles) = header.blocks else {
+        return Ok(());
+    };
+    let (w, h) = (header.layer_size.x(), header.layer_size.y());
+    // Sizes are at most MAX_PIXELS (checked before), so the level counts cannot fail.
+    let count = |n: usize| ::exr::meta::compute_level_count(tiles.rounding_mode, n) as i64;
+    let (lx, ly) = (level_x as i64, level_y as i64);
+    let (valid, levels) = match tiles.level_mode {
+        LevelMode::Singular => (lx == 0 && ly == 0, "one level".to_string()),
+        LevelMode::MipMap => (lx == ly && (0..count(w.max(h))).contains(&lx), format!("mip-map levels 0..{}", count(w.max(h)))),
+        LevelMode::RipMap => ((0..count(w)).contains(&lx) && (0..count(h)).contains(&ly), format!("rip-map levels 0..{} x 0..{}", count(w), count(h))),
+    };
+    if valid {
+        Ok(())
+    } else {
+        Err(format!("has level index ({level_x}, {level_y}), but the part has {levels}"))
+    }
 }
 
 /// Refuses DWA chunks whose leading size counters exceed what the chunk's pixels can
