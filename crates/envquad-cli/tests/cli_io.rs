@@ -113,3 +113,40 @@ fn declared_primaries_are_shown_converted_recorded_and_warned_about_on_export() 
     let o = envquad(&["build", s(&map), "--color-space", "p3", "-o", s(&dir.path().join("x.json"))]);
     assert_one_line_error(&o, 2, &["p3", "--color-space"]);
 }
+
+/// A valid 16384×16384 RLE Radiance file (2^28 pixels, the size limit; 17 MB): every
+/// component of every scanline is runs of 127.
+fn write_max_size_hdr(p: &Path) {
+    let w = 16384usize;
+    let mut component = Vec::new();
+    let mut left = w;
+    while left > 0 {
+        let n = left.min(127);
+        component.extend_from_slice(&[128 + n as u8, 0x80]);
+        left -= n;
+    }
+    let mut line = vec![2u8, 2, (w >> 8) as u8, (w & 255) as u8];
+    for _ in 0..4 {
+        line.extend_from_slice(&component);
+    }
+    let mut bytes = format!("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y {w} +X {w}\n").into_bytes();
+    bytes.reserve(line.len() * w);
+    for _ in 0..w {
+        bytes.extend_from_slice(&line);
+    }
+    std::fs::write(p, bytes).unwrap();
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_map_larger_than_the_memory_left_is_an_error_saying_how_much_it_needs() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = dir.path().join("max.hdr");
+    write_max_size_hdr(&map);
+    assert!(std::fs::metadata(&map).unwrap().len() > 16_000_000);
+    // 1 GiB of address space: the binary runs, the 3 GiB of float pixels cannot be had.
+    let script = format!("ulimit -v 1048576 && exec '{}' info '{}'", env!("CARGO_BIN_EXE_envquad"), s(&map));
+    let o = std::process::Command::new("sh").args(["-c", &script]).output().unwrap();
+    assert_one_line_error(&o, 5, &["max.hdr", "not enough memory to read the 16384x16384 map", "3072 MiB as 32-bit floats"]);
+    assert!(!stderr(&o).contains("memory allocation of"), "{}", stderr(&o));
+}

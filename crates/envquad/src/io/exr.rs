@@ -216,7 +216,7 @@ fn decode_pixels(bytes: &[u8], path: &Path, headers: &[Header], choice: &Channel
             return Err(Error::format(path, format!("invalid OpenEXR file: channel {name} has no pixel data")));
         }
     }
-    let mut data = vec![[0.0f32; 3]; width * height];
+    let mut data = super::alloc_image(path, width, height)?.data;
     let reader = ::exr::block::read(Cursor::new(bytes), false).map_err(|e| map_err(path, e))?;
     let blocks = reader
         .filter_chunks(false, |_, tile, _| tile.is_largest_resolution_level())

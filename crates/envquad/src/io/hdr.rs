@@ -137,7 +137,8 @@ pub(crate) fn decode(bytes: &[u8], path: &Path, convention: RgbeConvention) -> R
     // truncated file costs memory only for what it holds (up front, at most one pixel is
     // reserved per byte of pixel data); the float image is allocated once all are read.
     let total = width * height;
-    let mut rgbe: Vec<[u8; 4]> = Vec::with_capacity(total.min(data.len()));
+    let mut rgbe: Vec<[u8; 4]> = Vec::new();
+    super::try_reserve(&mut rgbe, total.min(data.len()), path, width, height)?;
     let mut scan = vec![[0u8; 4]; scanline_len];
     let mut pos = 0usize;
     let mut kinds = [false; 3];
@@ -154,12 +155,17 @@ pub(crate) fn decode(bytes: &[u8], path: &Path, convention: RgbeConvention) -> R
                 return Err(Error::format(path, format!("corrupt pixel data in scanline {} of {scanline_count}: {why}", k + 1)))
             }
         }
+        if rgbe.capacity() - rgbe.len() < scan.len() {
+            // Grow by doubling, fallibly (`extend` would abort on a failed allocation).
+            let want = (rgbe.capacity().max(scan.len()) * 2).min(total) - rgbe.len();
+            super::try_reserve(&mut rgbe, want.max(scan.len()), path, width, height)?;
+        }
         rgbe.extend_from_slice(&scan);
     }
 
     let exposure = header.exposure.unwrap_or(1.0);
     let lut = mantissa_table(convention);
-    let mut image = RgbImage::new(width, height);
+    let mut image = super::alloc_image(path, width, height)?;
     for k in 0..scanline_count {
         for j in 0..scanline_len {
             let (x, y) = if o.y_major {

@@ -20,7 +20,9 @@
 //!
 //! Headers are checked before any pixel memory is allocated: a zero width or height, more
 //! than [`MAX_PIXELS`] pixels, or (for .hdr and .pfm) a claimed size the file is too short
-//! to hold, is an [`Error::Format`] naming the file.
+//! to hold, is an [`Error::Format`] naming the file. Pixel memory (and a file's bytes) is
+//! reserved fallibly: a map the allocator cannot hold is an [`Error::Io`] of kind
+//! `OutOfMemory` saying how much its pixels need, not an aborted process.
 //!
 //! ```
 //! use envquad::image::RgbImage;
@@ -217,7 +219,10 @@ pub fn read_image(path: &Path, opts: &ReadOptions) -> Result<LoadedImage> {
             return finish(path, image, meta, opts);
         }
     }
-    bytes.reserve_exact(usize::try_from(len).unwrap_or(0).saturating_sub(bytes.len()));
+    let rest = usize::try_from(len).unwrap_or(usize::MAX).saturating_sub(bytes.len());
+    bytes.try_reserve_exact(rest).map_err(|_| {
+        Error::io(path, std::io::Error::new(std::io::ErrorKind::OutOfMemory, format!("not enough memory to read the file's {len} bytes")))
+    })?;
     file.read_to_end(&mut bytes).map_err(io)?;
     read_image_bytes(&bytes, path, opts)
 }
@@ -297,6 +302,39 @@ fn detect_format(bytes: &[u8], name: &Path) -> Result<FileFormat> {
         name,
         format!("{what} (starts with {head}); envquad reads OpenEXR (.exr), Radiance (.hdr) and PFM (.pfm)"),
     ))
+}
+
+/// A `width × height` black image, its memory reserved fallibly: when the allocator cannot
+/// give it (a 16384×16384 map needs 3 GiB), an [`Error::Io`] of kind `OutOfMemory` naming
+/// `path` and how much memory the map needs, instead of the process aborting.
+pub(crate) fn alloc_image(path: &Path, width: usize, height: usize) -> Result<RgbImage> {
+    let mut data: Vec<[f32; 3]> = Vec::new();
+    try_reserve(&mut data, width * height, path, width, height)?;
+    data.resize(width * height, [0.0; 3]);
+    Ok(RgbImage::from_data(width, height, data))
+}
+
+/// `v.try_reserve_exact(additional)` for reading a `width × height` map from `path`, with
+/// [`alloc_image`]'s error.
+pub(crate) fn try_reserve<T>(v: &mut Vec<T>, additional: usize, path: &Path, width: usize, height: usize) -> Result<()> {
+    v.try_reserve_exact(additional).map_err(|_| out_of_memory(path, width, height, additional.saturating_mul(std::mem::size_of::<T>())))
+}
+
+/// Not enough memory to read a `width × height` map: `bytes` could not be reserved.
+pub(crate) fn out_of_memory(path: &Path, width: usize, height: usize, bytes: usize) -> Error {
+    let mib = |b: f64| b / (1024.0 * 1024.0);
+    let pixels = (width as f64) * (height as f64);
+    Error::io(
+        path,
+        std::io::Error::new(
+            std::io::ErrorKind::OutOfMemory,
+            format!(
+                "not enough memory to read the {width}x{height} map: its pixels need {:.0} MiB as 32-bit floats, and {:.0} MiB more could not be reserved",
+                mib(pixels * 12.0),
+                mib(bytes as f64)
+            ),
+        ),
+    )
 }
 
 /// Refuses zero-sized images and ones above [`MAX_PIXELS`]; every reader calls this on

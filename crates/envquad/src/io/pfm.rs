@@ -126,7 +126,7 @@ pub(crate) fn decode(bytes: &[u8], path: &Path) -> Result<(RgbImage, ImageMeta)>
     header.check_data_len(data.len() as u64, path)?;
     let (width, height) = (header.width, header.height);
     let row_bytes = width * header.channels * 4;
-    let mut image = RgbImage::new(width, height);
+    let mut image = super::alloc_image(path, width, height)?;
     for (y, row) in image.data.chunks_exact_mut(width).enumerate() {
         let file_row = height - 1 - y;
         header.convert_row(&data[file_row * row_bytes..(file_row + 1) * row_bytes], row);
@@ -144,7 +144,7 @@ pub(crate) fn read_rows(mut file: std::fs::File, file_len: u64, header: &PfmHead
     let (width, height) = (header.width, header.height);
     let mut reader = BufReader::with_capacity(1 << 20, file);
     let mut buf = vec![0u8; width * header.channels * 4];
-    let mut image = RgbImage::new(width, height);
+    let mut image = super::alloc_image(path, width, height)?;
     for row in image.data.chunks_exact_mut(width).rev() {
         reader.read_exact(&mut buf).map_err(|e| Error::io(path, e))?;
         header.convert_row(&buf, row);
