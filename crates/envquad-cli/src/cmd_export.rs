@@ -75,6 +75,9 @@ pub fn run(a: ExportArgs) -> Result<()> {
     if let Some(note) = envquad::export::readers::color_note(&set.source, a.target) {
         eprintln!("envquad: warning: {}: {note}", a.rule.display());
     }
+    if let Some(note) = envquad::export::readers::rgbe_note(&set.source, a.target) {
+        eprintln!("envquad: note: {}: {note}", a.rule.display());
+    }
     let text = export(&selection, a.target, &opts)?;
     write_export(&a.output, &text)?;
     if !a.quiet {

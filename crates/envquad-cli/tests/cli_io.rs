@@ -150,3 +150,31 @@ fn a_map_larger_than_the_memory_left_is_an_error_saying_how_much_it_needs() {
     assert_one_line_error(&o, 5, &["max.hdr", "not enough memory to read the 16384x16384 map", "3072 MiB as 32-bit floats"]);
     assert!(!stderr(&o).contains("memory allocation of"), "{}", stderr(&o));
 }
+
+#[test]
+fn export_notes_an_rgbe_decoding_other_than_the_targets() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = write_hdr_with_header(dir.path(), "m.hdr", "");
+    let (rad, tru) = (dir.path().join("rad.json"), dir.path().join("tru.json"));
+    ok(&envquad(&["build", s(&map), "-n", "4", "-q", "-o", s(&rad)]));
+    ok(&envquad(&["build", s(&map), "-n", "4", "-q", "--rgbe", "truncate", "-o", s(&tru)]));
+    let export = |rule: &Path, to: &str| stderr(&envquad(&["export", s(rule), "--to", to, "-q", "-o", s(&dir.path().join(format!("o_{to}")))]));
+    for to in ["mitsuba", "mitsuba-py", "pbrt"] {
+        let e = export(&rad, to);
+        assert_eq!(e.lines().count(), 1, "{e}");
+        assert!(e.starts_with("envquad: note: ") && e.contains("radiance (m+0.5)·2^(e−136)") && e.contains("--rgbe truncate"), "{to}: {e}");
+        assert_eq!(export(&tru, to), "", "{to}");
+    }
+    let e = export(&tru, "blender");
+    assert!(e.contains("--rgbe radiance"), "{e}");
+    assert_eq!(export(&rad, "blender"), "");
+    assert!(export(&rad, "threejs").contains("(m/255)·2^(e−128)"));
+    assert_eq!(export(&rad, "csv"), "");
+    assert_eq!(export(&rad, "gltf"), "");
+    // A map that is not a Radiance file records no decoding: no note.
+    let pfm = dir.path().join("m.pfm");
+    ok(&envquad(&["convert", s(&map), s(&pfm)]));
+    let pr = dir.path().join("pfm.json");
+    ok(&envquad(&["build", s(&pfm), "-n", "4", "-q", "-o", s(&pr)]));
+    assert_eq!(export(&pr, "mitsuba"), "");
+}
