@@ -17,7 +17,7 @@ pub struct BuildArgs {
     #[arg(value_name = "MAP")]
     pub maps: Vec<PathBuf>,
     /// Number of lights N (per rule).
-    #[arg(short = 'n', long = "lights", default_value_t = 64)]
+    #[arg(short = 'n', long = "lights", default_value_t = 64, value_parser = crate::common::positive_count)]
     pub n: usize,
     /// Construction method: incremental (the paper's improved scheme), lloyd (plain Lloyd from
     /// random directions), interleaved (M jointly relaxed rules, §4.2); peers for comparison:
@@ -25,7 +25,7 @@ pub struct BuildArgs {
     #[arg(long, default_value = "incremental", value_parser = ["incremental", "lloyd", "interleaved", "median-cut", "variance-min"])]
     pub method: String,
     /// Number of separate rules M for --method interleaved.
-    #[arg(short = 'm', long = "rules", default_value_t = DEFAULT_RULES)]
+    #[arg(short = 'm', long = "rules", default_value_t = DEFAULT_RULES, value_parser = crate::common::positive_count)]
     pub m: usize,
     /// Termination threshold θ_T on the largest decentration, in degrees
     /// [default: a tenth of the radius of a cell of area 4π/N].

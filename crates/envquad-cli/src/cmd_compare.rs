@@ -30,7 +30,7 @@ pub struct CompareArgs {
     #[arg(long, value_delimiter = ',', default_value = "incremental,lloyd,median-cut,variance-min")]
     pub methods: Vec<String>,
     /// Numbers of lights N, comma-separated.
-    #[arg(short = 'n', long = "lights", value_delimiter = ',', default_value = "16,32,64,128,256,512,1024")]
+    #[arg(short = 'n', long = "lights", value_delimiter = ',', default_value = "16,32,64,128,256,512,1024", value_parser = crate::common::positive_count)]
     pub ns: Vec<usize>,
     /// Spherical Fibonacci normals of the irradiance error.
     #[arg(long, default_value_t = 4096)]

@@ -60,6 +60,16 @@ impl clap::builder::TypedValueParser for ProjectionParser {
     }
 }
 
+/// Parses a count that must be at least 1 (`-n`, `-m`): `-n -5` says so instead of clap's
+/// `invalid digit found in string` for `usize`.
+pub fn positive_count(s: &str) -> std::result::Result<usize, String> {
+    match s.trim().parse::<i128>() {
+        Ok(n) if n >= 1 => usize::try_from(n).map_err(|_| format!("{s} is too large")),
+        Ok(_) => Err(format!("the count must be a positive whole number (at least 1), got {s}")),
+        Err(_) => Err(format!("'{s}' is not a whole number (the count must be at least 1)")),
+    }
+}
+
 fn parse_up(s: &str) -> std::result::Result<UpAxis, String> {
     UpAxis::parse(s).ok_or_else(|| format!("up axis must be y or z, got '{s}'"))
 }

@@ -126,7 +126,7 @@ fn bad_inputs_give_one_line_errors_and_no_output() {
     }
     // N = 0 and N above the lit pixels.
     let o = envquad(&["build", "-n", "0", "-o", out_s]);
-    assert_one_line_error(&o, 2, &["N must be at least 1"]);
+    assert_one_line_error(&o, 2, &["invalid value '0' for '--lights <N>'", "the count must be a positive whole number (at least 1), got 0"]);
     if let Some(spot) = shared("hdri/spot1Lux.hdr") {
         let o = envquad(&["build", spot.to_str().unwrap(), "-n", "4", "-o", out_s]);
         assert_one_line_error(&o, 4, &["spot1Lux.hdr"]);

@@ -205,7 +205,7 @@ fn control_characters_in_file_names_are_escaped() {
     // Ordinary names are printed as they are.
     assert_one_line_error(&envquad(&["info", "no such map.hdr"]), 5, &["no such map.hdr: "]);
     // The values a parse error quotes are escaped too.
-    assert_one_line_error(&envquad(&["build", "-n", "1\n2", "-o", "r.json"]), 2, &["invalid value '1\\n2' for '--lights <N>'", "invalid digit"]);
+    assert_one_line_error(&envquad(&["build", "-n", "1\n2", "-o", "r.json"]), 2, &["invalid value '1\\n2' for '--lights <N>'", "is not a whole number"]);
     assert_one_line_error(&envquad(&["build", "--method", "a\nb", "-o", "r.json"]), 2, &["invalid value 'a\\nb' for '--method <METHOD>'", "possible values: incremental"]);
 }
 

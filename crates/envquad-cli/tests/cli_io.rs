@@ -178,3 +178,17 @@ fn export_notes_an_rgbe_decoding_other_than_the_targets() {
     ok(&envquad(&["build", s(&pfm), "-n", "4", "-q", "-o", s(&pr)]));
     assert_eq!(export(&pr, "mitsuba"), "");
 }
+
+#[test]
+fn counts_must_be_positive_and_say_so() {
+    for (args, value, opt) in [
+        (&["build", "-n", "-5"][..], "-5", "--lights <N>"),
+        (&["build", "-m", "0", "--method", "interleaved"][..], "0", "--rules <M>"),
+        (&["compare", "-n", "16,-3"][..], "-3", "--lights <NS>"),
+    ] {
+        let o = envquad(args);
+        assert_one_line_error(&o, 2, &[&format!("invalid value '{value}' for '{opt}'"), &format!("the count must be a positive whole number (at least 1), got {value}")]);
+        assert!(!stderr(&o).contains("invalid digit"), "{}", stderr(&o));
+    }
+    assert_one_line_error(&envquad(&["build", "-n", "abc"]), 2, &["'abc' is not a whole number"]);
+}
