@@ -32,7 +32,7 @@ pub struct CompareArgs {
     #[arg(long, value_delimiter = ',', default_value = "incremental,lloyd,median-cut,variance-min")]
     pub methods: Vec<String>,
     /// Numbers of lights N, comma-separated.
-    #[arg(short = 'n', long = "lights", value_delimiter = ',', default_value = "16,32,64,128,256,512,1024")]
+    #[arg(short = 'n', long = "lights", value_delimiter = ',', default_value = "16,32,64,128,256,512,1024", value_parser = crate::common::positive_count)]
     pub ns: Vec<usize>,
     /// Spherical Fibonacci normals of the irradiance error.
     #[arg(long, default_value_t = 4096)]
@@ -176,7 +176,7 @@ pub fn run(a: CompareArgs) -> Result<()> {
         maps.push(load_embedded(&a.map_opts)?);
     }
     for p in &a.maps {
-        maps.push(envquad::envmap::load(p, &a.map_opts.load_options())?);
+        maps.push(crate::common::load_map(Some(p), &a.map_opts)?);
     }
     let mut lit_pixels = Vec::new();
     for map in &maps {

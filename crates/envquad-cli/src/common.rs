@@ -3,7 +3,7 @@
 use clap::Args;
 use envquad::envmap::{self, EnvMap, LoadOptions, Projection, SourceInfo};
 use envquad::construct::{build, BuildOutput, BuildParams, Moments};
-use envquad::io::{NonFinitePolicy, ReadOptions, RgbeConvention};
+use envquad::io::{ColorSpace, NonFinitePolicy, ReadOptions, RgbeConvention};
 use envquad::rule::{RuleSet, RuleSource};
 use envquad::scene::{Transform, TriangleMesh};
 use envquad::sphere::{UpAxis, Vec3, WorldFromEnv};
@@ -37,6 +37,9 @@ pub struct MapOptions {
     /// RGBE mantissa decoding for Radiance .hdr: radiance = (m+0.5)·2^(e−136), truncate = m·2^(e−136) [default: radiance].
     #[arg(long, value_parser = ["radiance", "truncate"])]
     pub rgbe: Option<String>,
+    /// Working space the map's colours are converted to from the primaries it declares (EXR chromaticities, Radiance PRIMARIES=; none declared: Rec.709), with Bradford adaptation of the white: rec709 (linear Rec.709/sRGB, D65), acescg (AP1), aces2065-1 (AP0), as-is (no conversion) [default: rec709].
+    #[arg(long = "color-space", value_parser = ["rec709", "acescg", "aces2065-1", "as-is"])]
+    pub color_space: Option<String>,
 }
 
 /// How to turn a mesh given on the command line (`render --mesh`, `demo --mesh`, `compare
@@ -97,6 +100,16 @@ impl clap::builder::TypedValueParser for ProjectionParser {
     }
 }
 
+/// Parses a count that must be at least 1 (`-n`, `-m`): `-n -5` says so instead of clap's
+/// `invalid digit found in string` for `usize`.
+pub fn positive_count(s: &str) -> std::result::Result<usize, String> {
+    match s.trim().parse::<i128>() {
+        Ok(n) if n >= 1 => usize::try_from(n).map_err(|_| format!("{s} is too large")),
+        Ok(_) => Err(format!("the count must be a positive whole number (at least 1), got {s}")),
+        Err(_) => Err(format!("'{s}' is not a whole number (the count must be at least 1)")),
+    }
+}
+
 fn parse_up(s: &str) -> std::result::Result<UpAxis, String> {
     UpAxis::parse(s).ok_or_else(|| format!("up axis must be y or z, got '{s}'"))
 }
@@ -114,13 +127,14 @@ impl MapOptions {
         ReadOptions {
             nonfinite: if self.zero_nonfinite { NonFinitePolicy::Zero } else { NonFinitePolicy::Error },
             rgbe: if self.rgbe.as_deref() == Some("truncate") { RgbeConvention::Truncate } else { RgbeConvention::Radiance },
+            color: self.color_space.as_deref().and_then(ColorSpace::parse).unwrap_or_default(),
         }
     }
     pub fn load_options(&self) -> LoadOptions {
         LoadOptions { projection: self.projection, up: self.up(), rotate_deg: self.rotate_deg(), read: self.read_options() }
     }
     /// These options with what was not given taken from the rule's recorded `source`: its
-    /// rotation, up axis and RGBE decoding — so that the map is read as it was for
+    /// rotation, up axis, RGBE decoding and colour space — so that the map is read as it was for
     /// `envquad build`, and its total ∫ L dω can be compared with the rule's.
     pub fn or_rule_source(&self, src: &RuleSource) -> MapOptions {
         MapOptions {
@@ -129,6 +143,7 @@ impl MapOptions {
             rotate_deg: self.rotate_deg.or(Some(src.rotate_deg)),
             zero_nonfinite: self.zero_nonfinite,
             rgbe: self.rgbe.clone().or(recorded_rgbe(src)),
+            color_space: self.color_space.clone().or(src.color.as_ref().map(|c| c.working_space.clone())),
         }
     }
 }
@@ -160,11 +175,22 @@ pub fn has_extension(path: &Path, ext: &str) -> bool {
     path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case(ext))
 }
 
-/// Loads `path`, or the embedded default map when `path` is `None`.
+/// Loads `path`, or the embedded default map when `path` is `None`; prints what the reader
+/// ignored or repaired in the file ([`warn_notes`]).
 pub fn load_map(path: Option<&Path>, opts: &MapOptions) -> Result<EnvMap> {
-    match path {
-        Some(p) => envmap::load(p, &opts.load_options()),
-        None => load_embedded(opts),
+    let map = match path {
+        Some(p) => envmap::load(p, &opts.load_options())?,
+        None => load_embedded(opts)?,
+    };
+    warn_notes(&map);
+    Ok(map)
+}
+
+/// Prints each of the map's `source.notes` once, as `envquad: warning: <file>: <note>` on
+/// stderr (the rule file records them too).
+pub fn warn_notes(map: &EnvMap) {
+    for note in &map.source.notes {
+        eprintln!("envquad: warning: {}: {note}", map.source.file);
     }
 }
 
@@ -184,6 +210,8 @@ pub fn load_embedded(opts: &MapOptions) -> Result<EnvMap> {
             rgbe_decoding: loaded.meta.rgbe_decoding,
             clamped_negative_pixels: loaded.meta.clamped_negative_pixels,
             zeroed_nonfinite_pixels: loaded.meta.zeroed_nonfinite_pixels,
+            notes: loaded.meta.warnings,
+            color: loaded.meta.color,
         },
     })
 }

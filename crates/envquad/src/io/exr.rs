@@ -7,8 +7,9 @@
 //! sharing a layer (part name and/or `prefix.` of the channel names): an `R`,`G`,`B` group
 //! (any `A` ignored) is preferred, unprefixed first; otherwise a lone `Y` is read as gray.
 //! Luminance-chroma (`Y`,`RY`,`BY`) files and files with neither are
-//! [`Error::Unsupported`], listing the channels found. Chromaticities are not applied:
-//! pixels are taken to be linear Rec. 709.
+//! [`Error::Unsupported`], listing the channels found. The `chromaticities` attribute is
+//! reported in [`ImageMeta::declared_primaries`] and applied by the shared post-processing
+//! (`io/color.rs`); without it pixels are taken to be linear Rec. 709.
 //!
 //! The header is read and the size checked ([`super::MAX_PIXELS`]) before any pixel is
 //! decoded; corrupt or truncated files are [`Error::Format`] carrying `exr`'s message.
@@ -166,6 +167,10 @@ pub(crate) fn decode(bytes: &[u8], path: &Path) -> Result<(RgbImage, ImageMeta)>
     let data = decode_pixels(bytes, path, &meta.headers, &choice)?;
     let mut meta_out = ImageMeta::new(FileFormat::Exr, choice.label.clone());
     meta_out.compression = Some(compression_name(header.compression).to_string());
+    meta_out.declared_primaries = header.shared_attributes.chromaticities.map(|c| {
+        let xy = |v: ::exr::math::Vec2<f32>| [v.x() as f64, v.y() as f64];
+        super::Chromaticities { red: xy(c.red), green: xy(c.green), blue: xy(c.blue), white: xy(c.white) }
+    });
     let key = Text::new_or_panic(EXR_PROJECTION_ATTRIBUTE);
     let found = std::iter::once(header)
         .chain(meta.headers.iter())
@@ -211,7 +216,7 @@ fn decode_pixels(bytes: &[u8], path: &Path, headers: &[Header], choice: &Channel
             return Err(Error::format(path, format!("invalid OpenEXR file: channel {name} has no pixel data")));
         }
     }
-    let mut data = vec![[0.0f32; 3]; width * height];
+    let mut data = super::alloc_image(path, width, height)?.data;
     let reader = ::exr::block::read(Cursor::new(bytes), false).map_err(|e| map_err(path, e))?;
     let blocks = reader
         .filter_chunks(false, |_, tile, _| tile.is_largest_resolution_level())
@@ -289,15 +294,45 @@ fn check_chunks(bytes: &[u8], path: &Path, meta: &MetaData, tables_start: usize)
                 Some(end) if end <= bytes.len() => end,
                 _ => return Err(bad(format!("of {size} bytes at byte {data_start} does not fit in the {}-byte file", bytes.len()))),
             };
+            let ints: Vec<i32> = (0..coords)
+                .map(|i| i32::from_le_bytes(bytes[start + 4 * (usize::from(multipart) + i)..][..4].try_into().unwrap()))
+                .collect();
+            if coords == 4 {
+                check_tile_levels(header, ints[2], ints[3]).map_err(bad)?;
+            }
             if matches!(header.compression, Compression::DWAA(_) | Compression::DWAB(_)) {
-                let ints: Vec<i32> = (0..coords)
-                    .map(|i| i32::from_le_bytes(bytes[start + 4 * (usize::from(multipart) + i)..][..4].try_into().unwrap()))
-                    .collect();
                 check_dwa_chunk(header, &ints, &bytes[data_start..end]).map_err(bad)?;
             }
         }
     }
     Ok(())
+}
+
+/// Refuses a tile chunk whose level indices are not levels of the part: `exr` 1.74 computes
+/// a level's size with `1 << level` behind an `assert!` (`meta::compute_level_size`, which
+/// panics from level 64), and the DWA check below and `exr`'s own block reader call it
+/// with the chunk's indices unchecked. Levels (OpenEXR file layout spec, "Tiles"): one for
+/// ONE_LEVEL, (l, l) for l below the mip-map level count, (lx, ly) below the rip-map counts
+/// of the width and height.
+fn check_tile_levels(header: &Header, level_x: i32, level_y: i32) -> std::result::Result<(), String> {
+    use ::exr::meta::attribute::LevelMode;
+    let ::exr::meta::BlockDescription::Tiles(tiles) = header.blocks else {
+        return Ok(());
+    };
+    let (w, h) = (header.layer_size.x(), header.layer_size.y());
+    // Sizes are at most MAX_PIXELS (checked before), so the level counts cannot fail.
+    let count = |n: usize| ::exr::meta::compute_level_count(tiles.rounding_mode, n) as i64;
+    let (lx, ly) = (level_x as i64, level_y as i64);
+    let (valid, levels) = match tiles.level_mode {
+        LevelMode::Singular => (lx == 0 && ly == 0, "one level".to_string()),
+        LevelMode::MipMap => (lx == ly && (0..count(w.max(h))).contains(&lx), format!("mip-map levels 0..{}", count(w.max(h)))),
+        LevelMode::RipMap => ((0..count(w)).contains(&lx) && (0..count(h)).contains(&ly), format!("rip-map levels 0..{} x 0..{}", count(w), count(h))),
+    };
+    if valid {
+        Ok(())
+    } else {
+        Err(format!("has level index ({level_x}, {level_y}), but the part has {levels}"))
+    }
 }
 
 /// Refuses DWA chunks whose leading size counters exceed what the chunk's pixels can

@@ -20,7 +20,9 @@
 //!
 //! Headers are checked before any pixel memory is allocated: a zero width or height, more
 //! than [`MAX_PIXELS`] pixels, or (for .hdr and .pfm) a claimed size the file is too short
-//! to hold, is an [`Error::Format`] naming the file.
+//! to hold, is an [`Error::Format`] naming the file. Pixel memory (and a file's bytes) is
+//! reserved fallibly: a map the allocator cannot hold is an [`Error::Io`] of kind
+//! `OutOfMemory` saying how much its pixels need, not an aborted process.
 //!
 //! ```
 //! use envquad::image::RgbImage;
@@ -38,12 +40,14 @@
 //! ```
 
 mod atomic;
+mod color;
 mod exr;
 mod hdr;
 mod pfm;
 mod png;
 
 pub use self::atomic::{check_output_path, write_atomically, OutputBatch};
+pub use self::color::{conversion_matrix, Chromaticities, ColorRecord, ColorSpace, ACES_AP0, ACES_AP1, REC709};
 pub use self::exr::{write_exr, write_exr_envmap, EXR_PROJECTION_ATTRIBUTE};
 pub use self::hdr::{write_hdr, RgbeConvention};
 pub use self::pfm::write_pfm;
@@ -76,6 +80,9 @@ pub struct ReadOptions {
     pub nonfinite: NonFinitePolicy,
     /// How Radiance RGBE mantissas are decoded (default: Radiance's own `(m + 0.5)`).
     pub rgbe: RgbeConvention,
+    /// The working space the pixels are converted to from the primaries the file declares
+    /// (default: linear Rec. 709, D65; see [`ColorSpace`] and `io/color.rs`).
+    pub color: ColorSpace,
 }
 
 /// The file formats [`read_image`] understands.
@@ -144,6 +151,16 @@ pub struct ImageMeta {
     /// For Radiance files with `EXPOSURE=` lines: their product, which the pixel values
     /// have already been divided by.
     pub exposure: Option<f64>,
+    /// What the reader ignored or repaired in the file's header, one sentence each (an
+    /// `EXPOSURE=0` line, say); recorded in a rule's `source.notes` and printed by the CLI.
+    pub warnings: Vec<String>,
+    /// The primaries and white the file declares (OpenEXR `chromaticities`, Radiance
+    /// `PRIMARIES=`), as found; `None` when it declares none (Photoshop's all-zero
+    /// `PRIMARIES=` counts as none) or they were unusable (then a warning says why).
+    pub declared_primaries: Option<Chromaticities>,
+    /// How the colours were converted to [`ReadOptions::color`]; `None` when the file
+    /// declares nothing and the working space is Rec. 709 (nothing to record).
+    pub color: Option<ColorRecord>,
 }
 
 impl ImageMeta {
@@ -159,6 +176,9 @@ impl ImageMeta {
             clamped_negative_pixels: 0,
             zeroed_nonfinite_pixels: 0,
             exposure: None,
+            warnings: Vec::new(),
+            declared_primaries: None,
+            color: None,
         }
     }
 }
@@ -196,10 +216,13 @@ pub fn read_image(path: &Path, opts: &ReadOptions) -> Result<LoadedImage> {
         if let Ok(header) = pfm::parse_header(&bytes, path) {
             drop(bytes);
             let (image, meta) = pfm::read_rows(file, len, &header, path)?;
-            return finish(path, image, meta, opts.nonfinite);
+            return finish(path, image, meta, opts);
         }
     }
-    bytes.reserve_exact(usize::try_from(len).unwrap_or(0).saturating_sub(bytes.len()));
+    let rest = usize::try_from(len).unwrap_or(usize::MAX).saturating_sub(bytes.len());
+    bytes.try_reserve_exact(rest).map_err(|_| {
+        Error::io(path, std::io::Error::new(std::io::ErrorKind::OutOfMemory, format!("not enough memory to read the file's {len} bytes")))
+    })?;
     file.read_to_end(&mut bytes).map_err(io)?;
     read_image_bytes(&bytes, path, opts)
 }
@@ -216,7 +239,7 @@ pub fn read_image_bytes(bytes: &[u8], name: &Path, opts: &ReadOptions) -> Result
         FileFormat::Hdr => hdr::decode(bytes, name, opts.rgbe)?,
         FileFormat::Pfm => pfm::decode(bytes, name)?,
     };
-    finish(name, image, meta, opts.nonfinite)
+    finish(name, image, meta, opts)
 }
 
 /// Writes `image` in the format its extension names (case-insensitive): `.exr` (float RGB,
@@ -281,6 +304,39 @@ fn detect_format(bytes: &[u8], name: &Path) -> Result<FileFormat> {
     ))
 }
 
+/// A `width × height` black image, its memory reserved fallibly: when the allocator cannot
+/// give it (a 16384×16384 map needs 3 GiB), an [`Error::Io`] of kind `OutOfMemory` naming
+/// `path` and how much memory the map needs, instead of the process aborting.
+pub(crate) fn alloc_image(path: &Path, width: usize, height: usize) -> Result<RgbImage> {
+    let mut data: Vec<[f32; 3]> = Vec::new();
+    try_reserve(&mut data, width * height, path, width, height)?;
+    data.resize(width * height, [0.0; 3]);
+    Ok(RgbImage::from_data(width, height, data))
+}
+
+/// `v.try_reserve_exact(additional)` for reading a `width × height` map from `path`, with
+/// [`alloc_image`]'s error.
+pub(crate) fn try_reserve<T>(v: &mut Vec<T>, additional: usize, path: &Path, width: usize, height: usize) -> Result<()> {
+    v.try_reserve_exact(additional).map_err(|_| out_of_memory(path, width, height, additional.saturating_mul(std::mem::size_of::<T>())))
+}
+
+/// Not enough memory to read a `width × height` map: `bytes` could not be reserved.
+pub(crate) fn out_of_memory(path: &Path, width: usize, height: usize, bytes: usize) -> Error {
+    let mib = |b: f64| b / (1024.0 * 1024.0);
+    let pixels = (width as f64) * (height as f64);
+    Error::io(
+        path,
+        std::io::Error::new(
+            std::io::ErrorKind::OutOfMemory,
+            format!(
+                "not enough memory to read the {width}x{height} map: its pixels need {:.0} MiB as 32-bit floats, and {:.0} MiB more could not be reserved",
+                mib(pixels * 12.0),
+                mib(bytes as f64)
+            ),
+        ),
+    )
+}
+
 /// Refuses zero-sized images and ones above [`MAX_PIXELS`]; every reader calls this on
 /// the header's claimed size before allocating pixels.
 pub(crate) fn check_dimensions(path: &Path, width: u64, height: u64) -> Result<()> {
@@ -297,9 +353,11 @@ pub(crate) fn check_dimensions(path: &Path, width: u64, height: u64) -> Result<(
     Ok(())
 }
 
-/// The post-processing every reader shares: clamp negatives to 0 and count them; refuse or
-/// zero NaN/Inf pixels per `policy`.
-fn finish(path: &Path, mut image: RgbImage, mut meta: ImageMeta, policy: NonFinitePolicy) -> Result<LoadedImage> {
+/// The post-processing every reader shares: refuse or zero NaN/Inf pixels per
+/// `opts.nonfinite`; convert the colours to `opts.color` ([`color`]); clamp negatives to 0
+/// and count them.
+fn finish(path: &Path, mut image: RgbImage, mut meta: ImageMeta, opts: &ReadOptions) -> Result<LoadedImage> {
+    let policy = opts.nonfinite;
     let nonfinite = image.data.iter().filter(|p| p.iter().any(|v| !v.is_finite())).count() as u64;
     if nonfinite > 0 && policy == NonFinitePolicy::Error {
         return Err(Error::invalid_input(
@@ -310,11 +368,26 @@ fn finish(path: &Path, mut image: RgbImage, mut meta: ImageMeta, policy: NonFini
             ),
         ));
     }
+    if nonfinite > 0 {
+        image.data.iter_mut().filter(|p| p.iter().any(|v| !v.is_finite())).for_each(|p| *p = [0.0; 3]);
+    }
+    if let Some(c) = meta.declared_primaries {
+        if let Some(why) = c.problem() {
+            meta.warnings.push(format!("the declared chromaticities ({}) are ignored: {why}; pixels taken as Rec.709", c.describe()));
+            meta.declared_primaries = None;
+        }
+    }
+    meta.color = color::plan(meta.declared_primaries, opts.color);
+    if let Some(m) = meta.color.as_ref().and_then(|c| c.matrix) {
+        color::convert_pixels(&mut image.data, &m);
+        let overflowing = image.data.iter().filter(|p| p.iter().any(|v| !v.is_finite())).count();
+        if overflowing > 0 {
+            return Err(Error::format(path, format!("{overflowing} pixel(s) leave the float range when converted to --color-space {}", opts.color.name())));
+        }
+    }
     let mut clamped = 0u64;
     for p in &mut image.data {
-        if p.iter().any(|v| !v.is_finite()) {
-            *p = [0.0; 3];
-        } else if p.iter().any(|&v| v < 0.0) {
+        if p.iter().any(|&v| v < 0.0) {
             clamped += 1;
             for v in p.iter_mut() {
                 *v = v.max(0.0);
@@ -360,7 +433,7 @@ mod tests {
     #[test]
     fn finish_clamps_negatives_and_counts_pixels_not_channels() {
         let img = RgbImage::from_data(3, 1, vec![[-1.0, -2.0, 3.0], [0.5, 0.5, 0.5], [1.0, -0.0, -1e-9]]);
-        let out = finish(name(), img, ImageMeta::new(FileFormat::Hdr, "RGB"), NonFinitePolicy::Error).unwrap();
+        let out = finish(name(), img, ImageMeta::new(FileFormat::Hdr, "RGB"), &ReadOptions::default()).unwrap();
         assert_eq!(out.meta.clamped_negative_pixels, 2);
         assert_eq!(out.image.data, vec![[0.0, 0.0, 3.0], [0.5, 0.5, 0.5], [1.0, 0.0, 0.0]]);
     }
@@ -368,7 +441,7 @@ mod tests {
     #[test]
     fn finish_refuses_nonfinite_with_count_and_file_name() {
         let img = RgbImage::from_data(4, 1, vec![[f32::NAN, 0.0, 0.0], [0.0, f32::INFINITY, 0.0], [1.0; 3], [0.0, 0.0, f32::NEG_INFINITY]]);
-        let err = finish(name(), img, ImageMeta::new(FileFormat::Hdr, "RGB"), NonFinitePolicy::Error).unwrap_err();
+        let err = finish(name(), img, ImageMeta::new(FileFormat::Hdr, "RGB"), &ReadOptions::default()).unwrap_err();
         assert!(matches!(err, Error::InvalidInput { .. }), "{err:?}");
         let msg = err.to_string();
         assert!(msg.contains("map.hdr") && msg.contains("3 pixels are NaN or infinite"), "{msg}");
@@ -378,7 +451,7 @@ mod tests {
     #[test]
     fn finish_zero_policy_zeroes_and_counts_nonfinite_separately_from_negatives() {
         let img = RgbImage::from_data(3, 1, vec![[f32::NAN, -1.0, 2.0], [-1.0, 1.0, 1.0], [2.0; 3]]);
-        let out = finish(name(), img, ImageMeta::new(FileFormat::Pfm, "RGB"), NonFinitePolicy::Zero).unwrap();
+        let out = finish(name(), img, ImageMeta::new(FileFormat::Pfm, "RGB"), &ReadOptions { nonfinite: NonFinitePolicy::Zero, ..Default::default() }).unwrap();
         assert_eq!(out.meta.zeroed_nonfinite_pixels, 1);
         assert_eq!(out.meta.clamped_negative_pixels, 1);
         assert_eq!(out.image.data, vec![[0.0; 3], [0.0, 1.0, 1.0], [2.0; 3]]);
