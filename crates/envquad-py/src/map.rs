@@ -4,7 +4,7 @@ use crate::convert::{finite, json_to_py, owned_array, up_axis};
 use crate::errors::{bad_argument, IntoPy};
 use envquad::envmap::{EnvMap, LoadOptions};
 use envquad::image::RgbImage;
-use envquad::io::{NonFinitePolicy, ReadOptions, RgbeConvention};
+use envquad::io::{ColorSpace, NonFinitePolicy, ReadOptions, RgbeConvention};
 use envquad::sphere::WorldFromEnv;
 use numpy::ndarray::ArrayView3;
 use numpy::{dtype, PyArray3, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
@@ -30,13 +30,18 @@ fn rgbe(argument: &str, name: &str) -> PyResult<RgbeConvention> {
 /// Reads an environment map (OpenEXR, Radiance .hdr, PFM, PNG; lat-long, cube layouts,
 /// angular or mirror ball), as `envquad build MAP` reads it.
 #[pyfunction]
-#[pyo3(signature = (path, projection=None, up="y", rotate_deg=0.0, rgbe="radiance", zero_nonfinite=false))]
-pub fn load_map(py: Python<'_>, path: PathBuf, projection: Option<&str>, up: &str, rotate_deg: f64, rgbe: &str, zero_nonfinite: bool) -> PyResult<PyEnvMap> {
+#[pyo3(signature = (path, projection=None, up="y", rotate_deg=0.0, rgbe="radiance", zero_nonfinite=false, color_space="rec709"))]
+#[allow(clippy::too_many_arguments)]
+pub fn load_map(py: Python<'_>, path: PathBuf, projection: Option<&str>, up: &str, rotate_deg: f64, rgbe: &str, zero_nonfinite: bool, color_space: &str) -> PyResult<PyEnvMap> {
+    let color = ColorSpace::parse(color_space).ok_or_else(|| {
+        let names: Vec<&str> = ColorSpace::ALL.iter().map(|c| c.name()).collect();
+        bad_argument("color_space", format!("the working colour space must be one of {}, got '{color_space}'", names.join(", ")))
+    })?;
     let opts = LoadOptions {
         projection: projection.map(|p| crate::convert::projection("projection", p)).transpose()?,
         up: up_axis("up", up)?,
         rotate_deg: finite("rotate_deg", rotate_deg)?,
-        read: ReadOptions { nonfinite: if zero_nonfinite { NonFinitePolicy::Zero } else { NonFinitePolicy::Error }, rgbe: self::rgbe("rgbe", rgbe)? },
+        read: ReadOptions { nonfinite: if zero_nonfinite { NonFinitePolicy::Zero } else { NonFinitePolicy::Error }, rgbe: self::rgbe("rgbe", rgbe)?, color },
     };
     let inner = py.allow_threads(|| envquad::envmap::load(&path, &opts)).py()?;
     Ok(PyEnvMap { inner })

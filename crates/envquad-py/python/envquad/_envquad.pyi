@@ -126,8 +126,11 @@ def load_map(
     rotate_deg: float = 0.0,
     rgbe: str = "radiance",
     zero_nonfinite: bool = False,
+    color_space: str = "rec709",
 ) -> EnvMap:
-    """Reads an environment map as `envquad build MAP` reads it."""
+    """Reads an environment map as `envquad build MAP` reads it; `color_space` is the working
+    space the map's declared primaries are converted to (rec709, acescg, aces2065-1, as-is),
+    as `--color-space`."""
 
 def build(
     map: EnvMap,
