@@ -44,10 +44,11 @@ pub struct RenderArgs {
     /// fly: N = --shadow-rays lights, M = --rules separate rules for quad-interleaved].
     #[arg(long)]
     pub rule: Option<PathBuf>,
-    /// quad (one rule, Eq. 2), quad-perturbed (§4.1), quad-interleaved (§4.2), rqmc (the
+    /// quad (one rule, Eq. 2), quad-perturbed (§4.1), quad-interleaved (§4.2),
+    /// quad-stratified (one ray per cell of the rule, drawn in the cell: unbiased), rqmc (the
     /// paper's baseline), reference (rqmc, env sampling, 256 shadow rays per eye ray unless
     /// --shadow-rays is given) [default: the scene file's, else quad-interleaved].
-    #[arg(long, value_parser = ["quad", "quad-perturbed", "quad-interleaved", "rqmc", "reference"])]
+    #[arg(long, value_parser = ["quad", "quad-perturbed", "quad-interleaved", "quad-stratified", "rqmc", "reference"])]
     pub method: Option<String>,
     /// Eye rays per pixel, stratified jittered [default: the scene file's, else 16].
     #[arg(long)]
@@ -283,8 +284,8 @@ pub fn run(a: RenderArgs) -> Result<()> {
     let map_path = a.env.clone().or(env_desc.map(|e| e.path));
     let rule_path = a.rule.clone().or(desc.as_ref().and_then(|d| d.rule.clone()));
     // A rule read before the map, so that the map is decoded as the rule's was (--rgbe).
-    let rule_file = match (&rule_path, method.quadrature_mode()) {
-        (Some(p), Some(_)) => Some(envquad::export::read_rule_or_embedded(p)?),
+    let rule_file = match (&rule_path, method.uses_rule()) {
+        (Some(p), true) => Some(envquad::export::read_rule_or_embedded(p)?),
         _ => None,
     };
     if let Some(set) = &rule_file {
@@ -296,7 +297,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
 
     // Rule.
     let t0 = Instant::now();
-    let (rules, rule_source) = if method.quadrature_mode().is_some() {
+    let (rules, rule_source) = if method.uses_rule() {
         match (rule_file, &rule_path) {
             (Some(set), Some(p)) => {
                 check_rule_for_map(&map, &set, p)?;

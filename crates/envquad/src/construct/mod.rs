@@ -23,6 +23,7 @@ pub mod kollig_keller;
 pub mod norm;
 mod output;
 pub mod params;
+pub mod partition;
 pub mod peers;
 pub mod voronoi;
 

@@ -1,6 +1,6 @@
 //! The rendering methods of `envquad render` and the estimators they stand for.
 
-use super::lighting::{DirectLighting, QuadratureLighting, QuadratureMode, RqmcLighting, RqmcSampling};
+use super::lighting::{DirectLighting, QuadratureLighting, QuadratureMode, RqmcLighting, RqmcSampling, StratifiedLighting};
 use crate::construct::{build, BuildParams, Method};
 use crate::envmap::EnvMap;
 use crate::error::{Error, Result};
@@ -21,6 +21,10 @@ pub enum RenderMethod {
     QuadPerturbed,
     /// `quad-interleaved`: an interleaved rule, eye ray `j` using rule `j mod M`, §4.2.
     QuadInterleaved,
+    /// `quad-stratified`: one shadow ray per cell of the rule (of rule `j mod M` for an
+    /// interleaved rule), drawn proportionally to the luminance inside the cell and weighted
+    /// by `L / p`: unbiased ([`StratifiedLighting`]).
+    QuadStratified,
     /// `rqmc`: Eq. (1) with Owen-scrambled Sobol points (the paper's baseline).
     Rqmc,
     /// `reference`: `rqmc` with env sampling and [`REFERENCE_SHADOW_RAYS`] shadow rays per
@@ -32,7 +36,7 @@ pub enum RenderMethod {
 
 impl RenderMethod {
     /// Every method, in the order of the paper's Figure 6 and then the reference.
-    pub const ALL: [RenderMethod; 5] = [RenderMethod::Rqmc, RenderMethod::Quad, RenderMethod::QuadPerturbed, RenderMethod::QuadInterleaved, RenderMethod::Reference];
+    pub const ALL: [RenderMethod; 6] = [RenderMethod::Rqmc, RenderMethod::Quad, RenderMethod::QuadPerturbed, RenderMethod::QuadInterleaved, RenderMethod::QuadStratified, RenderMethod::Reference];
 
     /// The command-line name.
     pub fn name(self) -> &'static str {
@@ -40,6 +44,7 @@ impl RenderMethod {
             RenderMethod::Quad => "quad",
             RenderMethod::QuadPerturbed => "quad-perturbed",
             RenderMethod::QuadInterleaved => "quad-interleaved",
+            RenderMethod::QuadStratified => "quad-stratified",
             RenderMethod::Rqmc => "rqmc",
             RenderMethod::Reference => "reference",
         }
@@ -47,10 +52,15 @@ impl RenderMethod {
     /// Parses a name written by [`RenderMethod::name`].
     pub fn parse(s: &str) -> Result<RenderMethod> {
         RenderMethod::ALL.into_iter().find(|m| m.name() == s).ok_or_else(|| {
-            Error::invalid_argument(format!("unknown method '{s}' (expected quad, quad-perturbed, quad-interleaved, rqmc or reference)"))
+            Error::invalid_argument(format!("unknown method '{s}' (expected quad, quad-perturbed, quad-interleaved, quad-stratified, rqmc or reference)"))
         })
     }
-    /// The quadrature mode of the `quad*` methods.
+    /// True for the methods that use a rule: the `quad*` methods.
+    pub fn uses_rule(self) -> bool {
+        self.quadrature_mode().is_some() || self == RenderMethod::QuadStratified
+    }
+    /// The quadrature mode of the `quad*` methods that put each weight in its light's
+    /// direction (not `quad-stratified`).
     pub fn quadrature_mode(self) -> Option<QuadratureMode> {
         match self {
             RenderMethod::Quad => Some(QuadratureMode::Single),
@@ -74,9 +84,13 @@ impl RqmcSampling {
 
 /// Builds the rule a quadrature method needs when none is given: an incremental rule of
 /// `n` lights for `quad` and `quad-perturbed`, an interleaved rule of `m` × `n` lights for
-/// `quad-interleaved` (with [`BuildParams`]'s defaults otherwise).
+/// `quad-interleaved` (with [`BuildParams`]'s defaults otherwise); `quad-stratified`
+/// stratifies by the cells of an incremental rule of `n` lights.
 pub fn build_rule_for(method: RenderMethod, map: &EnvMap, n: usize, m: usize, seed: u64) -> Result<RuleSet> {
-    let mode = method.quadrature_mode().ok_or_else(|| Error::invalid_argument(format!("method {} uses no rule", method.name())))?;
+    if !method.uses_rule() {
+        return Err(Error::invalid_argument(format!("method {} uses no rule", method.name())));
+    }
+    let mode = method.quadrature_mode().unwrap_or(QuadratureMode::Single);
     let params = BuildParams {
         method: if mode == QuadratureMode::Interleaved { Method::Interleaved } else { Method::Incremental },
         n,
@@ -88,7 +102,8 @@ pub fn build_rule_for(method: RenderMethod, map: &EnvMap, n: usize, m: usize, se
 }
 
 /// The estimator for `method`: quadrature methods need `rules`; `rqmc` and `reference`
-/// sample `map` (`reference` always with env sampling). `shadow_rays` is `S` for the
+/// sample `map` (`reference` always with env sampling); `quad-stratified` needs `rules` and
+/// the map they were built for. `shadow_rays` is `S` for the
 /// Monte Carlo methods and ignored by the quadrature methods (their `N` is the rule's).
 pub fn make_lighting<'a>(
     method: RenderMethod,
@@ -98,6 +113,10 @@ pub fn make_lighting<'a>(
     shadow_rays: usize,
     seed: u64,
 ) -> Result<Box<dyn DirectLighting + 'a>> {
+    if method == RenderMethod::QuadStratified {
+        let set = rules.ok_or_else(|| Error::invalid_argument(format!("method {} needs a rule", method.name())))?;
+        return Ok(Box::new(StratifiedLighting::new(map, set)?));
+    }
     match method.quadrature_mode() {
         Some(mode) => {
             let set = rules.ok_or_else(|| Error::invalid_argument(format!("method {} needs a rule", method.name())))?;

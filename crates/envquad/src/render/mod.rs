@@ -5,7 +5,8 @@
 //!   plane; closest-hit eye rays, any-hit shadow rays.
 //! - [`lighting`]: the [`DirectLighting`] interface and its estimators — quadrature rules
 //!   (single, randomly perturbed §4.1, interleaved §4.2) and randomized quasi-Monte Carlo
-//!   (cosine-weighted or map-proportional, [`EnvImportance`]).
+//!   (cosine-weighted or map-proportional, [`EnvImportance`]), and sampling stratified by a
+//!   rule's cells ([`StratifiedLighting`], unbiased).
 //! - [`sampling`]: Owen-scrambled Sobol points, hemisphere warps, piecewise-constant
 //!   distributions.
 //! - [`render`] (`integrator.rs`): the image loop, parallel over rows, bitwise
@@ -49,5 +50,5 @@ pub mod sampling;
 pub use accel::{AccelStats, SceneAccel, SurfaceHit};
 pub use compare::{auto_exposure_stops, compare, ImageError};
 pub use integrator::{render, Background, RenderOutput, RenderSettings, RenderStats};
-pub use lighting::{DirectLighting, EnvImportance, LightSample, QuadratureLighting, QuadratureMode, RqmcLighting, RqmcSampling, ShadingPoint};
+pub use lighting::{DirectLighting, EnvImportance, LightSample, QuadratureLighting, QuadratureMode, RqmcLighting, RqmcSampling, ShadingPoint, StratifiedLighting};
 pub use method::{build_rule_for, make_lighting, RenderMethod, DEFAULT_INTERLEAVED_RULES, REFERENCE_SHADOW_RAYS};

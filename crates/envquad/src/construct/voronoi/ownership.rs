@@ -373,6 +373,47 @@ impl Ownership {
         self.flat = true;
     }
 
+    /// The owner of every pixel, row-major (`y · W + x`), [`u32::MAX`] for pixels off the
+    /// sphere: the partition a renderer samples cell by cell (`construct::partition`).
+    pub fn pixel_owners(&self, field: &PixelField) -> Vec<u32> {
+        let (w, h) = (field.map().width(), field.map().height());
+        let mut out = vec![u32::MAX; w * h];
+        if self.flat {
+            out.copy_from_slice(&self.pixel_owner);
+        } else {
+            let mut stack = vec![0usize];
+            while let Some(ni) = stack.pop() {
+                let n = &field.nodes[ni];
+                match self.node_owner[ni] {
+                    NONE => {}
+                    MIXED if n.child_count > 0 => stack.extend(n.first_child as usize..n.first_child as usize + n.child_count as usize),
+                    MIXED => {
+                        for y in n.y0 as usize..n.y1 as usize {
+                            let r = y * w + n.x0 as usize..y * w + n.x1 as usize;
+                            out[r.clone()].copy_from_slice(&self.pixel_owner[r]);
+                        }
+                    }
+                    label => {
+                        for y in n.y0 as usize..n.y1 as usize {
+                            out[y * w + n.x0 as usize..y * w + n.x1 as usize].fill(label);
+                        }
+                    }
+                }
+            }
+        }
+        // Pixels off the sphere (rims of disc projections) belong to no cell.
+        if field.latlong_tables().is_none() {
+            for y in 0..h {
+                for x in 0..w {
+                    if field.direction(x, y).is_none() {
+                        out[y * w + x] = u32::MAX;
+                    }
+                }
+            }
+        }
+        out
+    }
+
     /// Number of changes applied so far.
     pub fn moves(&self) -> u64 {
         self.moves

@@ -17,14 +17,18 @@
 //!   rule (§4.1), an interleaved rule (§4.2).
 //! - [`RqmcLighting`] (`rqmc.rs`): randomized quasi-Monte Carlo with Owen-scrambled Sobol
 //!   points, cosine-weighted or proportional to the map ([`EnvImportance`]).
+//! - [`StratifiedLighting`] (`stratified.rs`): one shadow ray per cell of a rule, drawn
+//!   proportionally to the luminance inside the cell and weighted by `L / p`: unbiased.
 
 mod env_importance;
 mod quadrature;
 mod rqmc;
+mod stratified;
 
 pub use env_importance::{EnvImportance, EnvSample};
 pub use quadrature::{QuadratureLighting, QuadratureMode};
 pub use rqmc::{RqmcLighting, RqmcSampling};
+pub use stratified::StratifiedLighting;
 
 use crate::random::Pcg32;
 use crate::sphere::Vec3;

@@ -1,0 +1,311 @@
+//! `quad-stratified`: an unbiased estimator stratified by the cells of a quadrature rule.
+//!
+//! A rule's cells `Ω_i` partition the sphere and its weights are their integrals,
+//! `B_i = ∫_{Ω_i} L dω` (Kollig & Keller, Eq. 3). Instead of putting all of `B_i` in the
+//! light's one direction `ω_i` (Eq. 2, biased: banded shadows), this estimator draws per eye
+//! ray one direction in every cell, with density proportional to the luminance ‖L‖ inside
+//! the cell, and weights it by `L(ω) / p_i(ω)`: one sample per stratum, unbiased for
+//! `∫ L V f_r cos` whatever the rule (stratified sampling, e.g. Owen, *Monte Carlo theory,
+//! methods and examples*, §8.4; Pharr, Jakob & Humphreys, *PBR* 4th ed., §2.2.3). A cell
+//! of one bright pixel (a sun) then gets a sample exactly where the sun is, every time.
+//!
+//! The draw in cell `i`, exactly:
+//! 1. a pixel `k` of the cell with probability `P_k = Y_k Ω_k / M_i`, `Y_k` the luminance
+//!    of the pixel, `Ω_k` its exact solid angle, `M_i = Σ_{k ∈ Ω_i} Y_k Ω_k` (a CDF over the
+//!    cell's pixels, binary search);
+//! 2. a point in the pixel: on lat-long maps uniformly in solid angle — `φ` uniform over the
+//!    pixel's span, `cos θ` uniform over its band — so `p_i(ω) = P_k / Ω_k = Y_k / M_i`,
+//!    and the weight is `L_k M_i / Y_k`; on other projections uniformly in the pixel square,
+//!    mapped through the projection, so `p_i(ω) = P_k / J(p)` with `J` the projection's
+//!    solid-angle density at the point (`Projection::solid_angle_density`, whose integral
+//!    over the pixel is `Ω_k`), and the weight `L_k J(p) M_i / (Y_k Ω_k)`; a point that
+//!    falls off the sphere (rim pixels of disc projections, whose `Ω_k` counts only their
+//!    part on the sphere) contributes nothing, which keeps the estimate unbiased.
+//!
+//! Cells of no luminance hold no light and get no shadow ray. The cells are those of the
+//! rule's builder ([`crate::construct::partition`]); an interleaved rule's eye ray `j` uses
+//! the cells of separate rule `j mod M`. The random numbers come from the pixel's own stream
+//! (three per cell), so a render depends only on its seed.
+
+use super::{DirectLighting, LightSample, ShadingPoint};
+use crate::construct::partition::{all_pixel_owners, NO_OWNER};
+use crate::envmap::{EnvMap, Projection};
+use crate::error::{Error, Result};
+use crate::image::luminance;
+use crate::random::Pcg32;
+use crate::rule::RuleSet;
+use crate::sphere::Vec3;
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+/// One non-empty cell: its pixels are `pixels[start..end]` of its rule's table.
+#[derive(Clone, Copy, Debug)]
+struct Cell {
+    start: u32,
+    end: u32,
+    /// `M_i = Σ Y_k Ω_k` over the cell's pixels (luminance × sr).
+    mass: f64,
+    /// The light's index in its rule.
+    #[cfg_attr(not(test), allow(dead_code))]
+    light: u32,
+}
+
+/// The cells of one rule, their pixels grouped by cell.
+#[derive(Clone, Debug, Default)]
+struct CellTable {
+    /// Pixel indices `y · W + x` of positive luminance, grouped by cell.
+    pixels: Vec<u32>,
+    /// Per entry of `pixels`, the cumulative `Y Ω` within its cell up to and including it.
+    cumulative: Vec<f64>,
+    cells: Vec<Cell>,
+    /// Per light, its index in `cells` (`u32::MAX` for an empty cell).
+    cell_of_light: Vec<u32>,
+    /// Per pixel, its light (the partition), for [`StratifiedLighting::pdf`].
+    owners: Vec<u32>,
+}
+
+/// Stratified sampling of the cells of a rule: see the module docs.
+#[derive(Clone, Debug)]
+pub struct StratifiedLighting<'a> {
+    map: &'a EnvMap,
+    tables: Vec<CellTable>,
+    /// Lat-long only: per row `(cos θ₀, cos θ₁)` of its edges.
+    rows: Vec<(f64, f64)>,
+}
+
+impl<'a> StratifiedLighting<'a> {
+    /// The estimator for `rules` (one rule, or the `M` of an interleaved rule) over `map`, the
+    /// map they were built for. Errors: those of [`all_pixel_owners`]; [`Error::InvalidInput`]
+    /// for a rule set without rules or a black map.
+    pub fn new(map: &'a EnvMap, rules: &RuleSet) -> Result<Self> {
+        if rules.rules.is_empty() {
+            return Err(Error::invalid_input("rule", "the rule file holds no rule"));
+        }
+        let owners = all_pixel_owners(map, rules)?;
+        let (w, h) = (map.width(), map.height());
+        // Y Ω of every pixel, shared by the rules.
+        let mut mass = vec![0.0f64; w * h];
+        mass.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
+            for (x, m) in row.iter_mut().enumerate() {
+                *m = luminance(map.image.get(x, y)) * map.pixel_solid_angle_sr(x, y);
+            }
+        });
+        if !mass.iter().any(|&m| m > 0.0) {
+            return Err(Error::invalid_input(map.error_context(), "the map is black: nothing to sample"));
+        }
+        let tables = owners.into_par_iter().zip(rules.rules.par_iter()).map(|(o, r)| table(o, &mass, r.lights.len())).collect();
+        let rows = if map.projection == Projection::LatLong {
+            (0..h).map(|y| ((PI * y as f64 / h as f64).cos(), (PI * (y + 1) as f64 / h as f64).cos())).collect()
+        } else {
+            Vec::new()
+        };
+        Ok(StratifiedLighting { map, tables, rows })
+    }
+
+    /// Number of separate rules (1 unless interleaved).
+    pub fn rule_count(&self) -> usize {
+        self.tables.len()
+    }
+
+    /// The density in solid angle, sr⁻¹, with which the sample of light `light`'s cell in
+    /// rule `rule` lands on world direction `d` (0 outside the cell); integrates to 1 over
+    /// the sphere for every cell with light.
+    pub fn pdf(&self, rule: usize, light: usize, d: Vec3) -> f64 {
+        let t = &self.tables[rule];
+        let Some(&ci) = t.cell_of_light.get(light).filter(|&&c| c != u32::MAX) else { return 0.0 };
+        let (x, y) = self.map.pixel_of_direction(d);
+        let (w, h) = (self.map.width(), self.map.height());
+        if t.owners[y * w + x] != light as u32 {
+            return 0.0;
+        }
+        let y_k = luminance(self.map.image.get(x, y));
+        let m = t.cells[ci as usize].mass;
+        if self.map.projection == Projection::LatLong {
+            return y_k / m;
+        }
+        let (px, py) = self.map.projection.direction_to_pixel(w, h, self.map.world_from_env.apply_inverse(d));
+        let omega = self.map.pixel_solid_angle_sr(x, y);
+        if omega <= 0.0 {
+            return 0.0;
+        }
+        y_k * omega / m / self.map.projection.solid_angle_density(w, h, px, py).max(f64::MIN_POSITIVE)
+    }
+
+    /// The sample of one cell for the uniform numbers `u`: direction (world frame) and
+    /// weight `L / p`, or `None` off the sphere.
+    #[inline]
+    fn sample_cell(&self, t: &CellTable, c: &Cell, u: [f64; 3]) -> Option<LightSample> {
+        let (s, e) = (c.start as usize, c.end as usize);
+        let target = u[0] * c.mass;
+        // The first pixel whose cumulative mass exceeds the target.
+        let k = s + t.cumulative[s..e].partition_point(|&m| m <= target).min(e - s - 1);
+        let pix = t.pixels[k] as usize;
+        let (w, h) = (self.map.width(), self.map.height());
+        let (x, y) = (pix % w, pix / w);
+        let rgb = self.map.image.data[pix];
+        let y_k = luminance(rgb);
+        let (dir_env, scale) = if let Some(&(c0, c1)) = self.rows.get(y) {
+            // Uniform in solid angle over the pixel: p = Y_k / M_i.
+            let cos_t = (c0 + u[2] * (c1 - c0)).clamp(-1.0, 1.0);
+            let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+            let (sin_p, cos_p) = (2.0 * PI * (x as f64 + u[1]) / w as f64).sin_cos();
+            (Vec3::new(sin_p * sin_t, cos_t, -cos_p * sin_t), c.mass / y_k)
+        } else {
+            let (px, py) = (x as f64 + u[1], y as f64 + u[2]);
+            let d = self.map.projection.pixel_direction(w, h, px, py)?;
+            let j = self.map.projection.solid_angle_density(w, h, px, py);
+            if !(j > 0.0) {
+                return None;
+            }
+            (d, j * c.mass / (y_k * self.map.pixel_solid_angle_sr(x, y)))
+        };
+        Some(LightSample { direction: self.map.world_from_env.apply(dir_env), weight_rgb: rgb.map(|v| v as f64 * scale) })
+    }
+}
+
+/// The cell table of one rule of `lights` lights from its pixel owners and the pixels' `Y Ω`.
+fn table(owners: Vec<u32>, mass: &[f64], lights: usize) -> CellTable {
+    let mut count = vec![0u32; lights];
+    for (&o, &m) in owners.iter().zip(mass) {
+        if o != NO_OWNER && m > 0.0 {
+            count[o as usize] += 1;
+        }
+    }
+    let mut offset = Vec::with_capacity(lights + 1);
+    let mut acc = 0u32;
+    for &c in &count {
+        offset.push(acc);
+        acc += c;
+    }
+    offset.push(acc);
+    let mut pixels = vec![0u32; acc as usize];
+    let mut next = offset.clone();
+    for (i, (&o, &m)) in owners.iter().zip(mass).enumerate() {
+        if o != NO_OWNER && m > 0.0 {
+            pixels[next[o as usize] as usize] = i as u32;
+            next[o as usize] += 1;
+        }
+    }
+    let mut cumulative = vec![0.0f64; pixels.len()];
+    let mut cells = Vec::new();
+    let mut cell_of_light = vec![u32::MAX; lights];
+    for l in 0..lights {
+        let (s, e) = (offset[l] as usize, offset[l + 1] as usize);
+        let mut sum = 0.0;
+        for k in s..e {
+            sum += mass[pixels[k] as usize];
+            cumulative[k] = sum;
+        }
+        if e > s && sum > 0.0 {
+            cell_of_light[l] = cells.len() as u32;
+            cells.push(Cell { start: s as u32, end: e as u32, mass: sum, light: l as u32 });
+        }
+    }
+    CellTable { pixels, cumulative, cells, cell_of_light, owners }
+}
+
+impl DirectLighting for StratifiedLighting<'_> {
+    fn samples<'s>(&'s self, point: &ShadingPoint, rng: &mut Pcg32, out: &'s mut Vec<LightSample>) -> &'s [LightSample] {
+        let t = &self.tables[point.eye_index % self.tables.len()];
+        for c in &t.cells {
+            let u = [rng.next_f64(), rng.next_f64(), rng.next_f64()];
+            if let Some(s) = self.sample_cell(t, c, u) {
+                out.push(s);
+            }
+        }
+        out
+    }
+    fn samples_per_evaluation(&self) -> usize {
+        self.tables.iter().map(|t| t.cells.len()).max().unwrap_or(0)
+    }
+    fn describe(&self) -> String {
+        let n = self.tables.iter().map(|t| t.cell_of_light.len()).max().unwrap_or(0);
+        if self.tables.len() > 1 {
+            format!("stratified by the cells of an interleaved rule, M = {}, N = {n}", self.tables.len())
+        } else {
+            format!("stratified by the cells of a rule, N = {n}")
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::construct::{build, BuildParams, Method};
+    use crate::image::RgbImage;
+    use crate::sphere::{UpAxis, WorldFromEnv};
+
+    fn map(w: usize) -> EnvMap {
+        let h = w / 2;
+        let mut data: Vec<[f32; 3]> = (0..w * h).map(|i| [0.2 + (i % 5) as f32, 0.3, 0.1 + (i % 3) as f32 * 0.5]).collect();
+        data[w * h / 4 + w / 3] = [500.0, 400.0, 300.0];
+        // A black pixel: never drawn.
+        data[7] = [0.0; 3];
+        EnvMap::new(RgbImage::from_data(w, h, data), Projection::LatLong)
+    }
+
+    fn uniform_sphere(u: f64, v: f64) -> Vec3 {
+        let z = 1.0 - 2.0 * u;
+        let r = (1.0 - z * z).max(0.0).sqrt();
+        let (s, c) = (2.0 * PI * v).sin_cos();
+        Vec3::new(r * c, r * s, z)
+    }
+
+    /// Every cell's density integrates to 1 (Monte Carlo over the sphere, 4π E[p]), the
+    /// weight of every draw is L / p with p the density at the drawn direction, each draw
+    /// lies in its own cell, and the mean weight of a cell is its light's B_i.
+    #[test]
+    fn densities_integrate_to_one_and_weights_are_radiance_over_density() {
+        for (method, rotate) in [(Method::Incremental, 0.0), (Method::Interleaved, 25.0), (Method::MedianCut, 0.0)] {
+            let mut m = map(64);
+            m.world_from_env = WorldFromEnv::new(UpAxis::Y, rotate);
+            let rules = build(&m, &BuildParams { n: 12, m: 2, method, ..Default::default() }, None).unwrap().rules;
+            let st = StratifiedLighting::new(&m, &rules).unwrap();
+            let mut rng = Pcg32::new(5, 9);
+            for (j, t) in st.tables.iter().enumerate() {
+                for c in &t.cells {
+                    let l = c.light as usize;
+                    // ∫ p dω by uniform directions on the sphere; the density is at most
+                    // max Y / M_i, so the relative error is bounded.
+                    let n = 100_000;
+                    let (mut sum, mut sum2) = (0.0, 0.0);
+                    for _ in 0..n {
+                        let v = 4.0 * PI * st.pdf(j, l, uniform_sphere(rng.next_f64(), rng.next_f64()));
+                        sum += v;
+                        sum2 += v * v;
+                    }
+                    let integral = sum / n as f64;
+                    let se = ((sum2 / n as f64 - integral * integral).max(0.0) / n as f64).sqrt();
+                    assert!((integral - 1.0).abs() < 5.0 * se + 1e-9, "{method:?} rule {j} light {l}: ∫ p = {integral} ± {se}");
+                    // Exactly: Σ over the cell's pixels of p Ω = 1 (lat-long: p constant per pixel).
+                    let exact: f64 = (t.start_end(c)).map(|k| {
+                        let pix = t.pixels[k] as usize;
+                        let (x, y) = (pix % 64, pix / 64);
+                        st.pdf(j, l, m.pixel_direction(x, y).unwrap()) * m.pixel_solid_angle_sr(x, y)
+                    }).sum();
+                    assert!((exact - 1.0).abs() < 1e-9, "Σ p Ω = {exact}");
+                    let draws = 4000;
+                    let mut mean = 0.0;
+                    for _ in 0..draws {
+                        let s = st.sample_cell(t, c, [rng.next_f64(), rng.next_f64(), rng.next_f64()]).unwrap();
+                        let p = st.pdf(j, l, s.direction);
+                        let lr = m.radiance(s.direction);
+                        assert!(p > 0.0, "a draw lies outside its cell");
+                        for ch in 0..3 {
+                            assert!((s.weight_rgb[ch] * p - lr[ch] as f64).abs() <= 1e-9 * (lr[ch] as f64).max(1e-3), "W p = {} vs L = {}", s.weight_rgb[ch] * p, lr[ch]);
+                        }
+                        mean += s.weight_rgb[1] / draws as f64;
+                    }
+                    let b = rules.rules[j].lights[l].weight_rgb[1];
+                    assert!((mean - b).abs() < 0.05 * b + 1e-12, "{method:?}: mean weight {mean} vs B = {b}");
+                }
+            }
+        }
+    }
+
+    impl CellTable {
+        fn start_end(&self, c: &Cell) -> std::ops::Range<usize> {
+            c.start as usize..c.end as usize
+        }
+    }
+}
