@@ -32,6 +32,33 @@ pub struct BenchArgs {
     /// Largest N of the quality sweep.
     #[arg(long, default_value_t = 1024)]
     pub figure3_max_n: usize,
+    /// Instead of the construction timings, the shadowed-render quality benchmark
+    /// (docs/RESULTS.md, "Shadowed renders"): every construction method, quad-stratified and
+    /// rqmc with env sampling against K lights, on every map and mesh; needs --out.
+    #[arg(long)]
+    pub quality: bool,
+    /// With --quality: the full grid (192×144, 16 eye rays, K = 1 … 256, 2 × 2048 reference
+    /// rays) instead of the cheap default (96×72, 4 eye rays, K = 1, 4, 16, 64, 2 × 512).
+    #[arg(long, requires = "quality")]
+    pub full: bool,
+    /// With --quality: the folder for quality.csv, summary.md and plots/.
+    #[arg(long, requires = "quality")]
+    pub out: Option<PathBuf>,
+    /// With --quality: a mesh to stand on the ground plane (repeatable) [default: the embedded Spot].
+    #[arg(long = "mesh", requires = "quality")]
+    pub meshes: Vec<PathBuf>,
+    /// With --quality: the light counts K, comma-separated (overrides the grid's).
+    #[arg(long, value_delimiter = ',', requires = "quality")]
+    pub lights: Vec<usize>,
+    /// With --quality: image size WxH (overrides the grid's).
+    #[arg(long, requires = "quality")]
+    pub size: Option<String>,
+    /// With --quality: eye rays per pixel (overrides the grid's).
+    #[arg(long, requires = "quality")]
+    pub spp: Option<usize>,
+    /// With --quality: shadow rays per eye ray of each of the two reference renders.
+    #[arg(long, requires = "quality")]
+    pub reference_rays: Option<usize>,
     /// Worker threads [default: all cores]; docs/PERFORMANCE.md's instruction counts are for 1.
     #[arg(long)]
     pub threads: Option<usize>,
@@ -91,6 +118,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
 }
 
 fn run_in_pool(a: BenchArgs) -> Result<()> {
+    if a.quality {
+        return quality(a);
+    }
     if let Some(csv) = &a.figure3 {
         let inputs: Vec<(&str, &Path)> = a.maps.iter().map(|m| ("a map", m.as_path())).collect();
         check_outputs(&inputs, &[("--figure3", csv)])?;
@@ -239,4 +269,53 @@ fn figure3(maps: &[EnvMap], max_n: usize, csv: &std::path::Path) -> Result<()> {
     write_text(csv, &text)?;
     println!("\nwrote {}", csv.display());
     Ok(())
+}
+
+/// `--quality`: checks the arguments and outputs before any work, then runs
+/// [`crate::bench_quality::run_quality`].
+fn quality(a: BenchArgs) -> Result<()> {
+    use crate::bench_quality::{run_quality, QualityConfig};
+    let out = a.out.clone().ok_or_else(|| Error::invalid_argument("--quality needs --out DIR for its CSV, summary and plots"))?;
+    let mut cfg = if a.full { QualityConfig::full() } else { QualityConfig::quick() };
+    if !a.lights.is_empty() {
+        cfg.lights = a.lights.clone();
+    }
+    if let Some(s) = &a.size {
+        let wh = s.split_once('x').and_then(|(w, h)| Some((w.parse::<usize>().ok()?, h.parse::<usize>().ok()?))).filter(|&(w, h)| w > 0 && h > 0);
+        (cfg.width, cfg.height) = wh.ok_or_else(|| Error::invalid_argument(format!("--size: expected WxH with positive integers, got '{s}'")))?;
+    }
+    if let Some(spp) = a.spp {
+        cfg.spp = spp;
+    }
+    if let Some(r) = a.reference_rays {
+        cfg.reference_rays = r;
+    }
+    if cfg.spp == 0 || cfg.reference_rays == 0 || cfg.lights.contains(&0) {
+        return Err(Error::invalid_argument("--spp, --reference-rays and every --lights K must be at least 1"));
+    }
+    cfg.threads = a.threads;
+    if out.exists() && !out.is_dir() {
+        return Err(Error::io(&out, std::io::Error::new(std::io::ErrorKind::AlreadyExists, "exists and is not a folder")));
+    }
+    let mut maps = Vec::new();
+    if a.maps.is_empty() {
+        maps.push(load_embedded(&a.map_opts)?);
+    }
+    for p in &a.maps {
+        maps.push(envquad::envmap::load(p, &a.map_opts.load_options())?);
+    }
+    let kmax = *cfg.lights.iter().max().unwrap_or(&1);
+    for map in &maps {
+        let total = envquad::construct::PixelField::new(map, Default::default()).total;
+        check_map_holds(map, &total, kmax, "bench --quality")?;
+    }
+    let mut meshes = Vec::new();
+    if a.meshes.is_empty() {
+        meshes.push((crate::cmd_demo::EMBEDDED_MESH_NAME.to_string(), crate::cmd_demo::embedded_mesh()?));
+    }
+    for p in &a.meshes {
+        let name = p.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| p.display().to_string());
+        meshes.push((name, envquad::scene::load_mesh(p)?));
+    }
+    run_quality(&maps, &meshes, &cfg, &out)
 }
