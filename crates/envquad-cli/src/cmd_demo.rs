@@ -1,10 +1,12 @@
 //! `envquad demo`: the paper's Figure 6 on the embedded map and mesh.
 //!
 //! Builds a single rule (N = 32) and an interleaved rule (M = 16, N = 32) for the embedded
-//! map, renders Spot on a plane at 640×480 with 16 eye rays per pixel by randomized
-//! quasi-Monte Carlo (32 shadow rays), the single rule, the randomly perturbed rule and the
-//! interleaved rule, plus a reference, and writes the images, a labelled side-by-side
-//! figure, the rule pictures and a table of times, shadow rays and errors.
+//! map, renders Spot on a plane at 640×480 with 16 eye rays per pixel by Monte Carlo with
+//! environment importance sampling (randomized QMC, 32 shadow rays), the single rule, the
+//! randomly perturbed rule, the interleaved rule and sampling stratified in the single rule's
+//! cells (`quad-stratified`), plus a reference, and writes the images, a labelled
+//! side-by-side figure with 4× zoomed insets of a shadow edge, the rule pictures and a table
+//! of rule-building and render times, shadow rays, errors and equal-time efficiency.
 
 use crate::cmd_render::say;
 use crate::figure6::{render_jobs, tabulate, Job};
@@ -78,7 +80,7 @@ fn check_args(a: &DemoArgs, reference_rays: usize) -> Result<()> {
         return Err(Error::io(&a.out, std::io::Error::new(std::io::ErrorKind::AlreadyExists, "exists and is not a folder")));
     }
     if a.out.is_dir() {
-        let renders = [RenderMethod::Rqmc, RenderMethod::Quad, RenderMethod::QuadPerturbed, RenderMethod::QuadInterleaved, RenderMethod::Reference];
+        let renders = [RenderMethod::Rqmc, RenderMethod::Quad, RenderMethod::QuadPerturbed, RenderMethod::QuadInterleaved, RenderMethod::QuadStratified, RenderMethod::Reference];
         let mut files: Vec<PathBuf> = OUTPUT_FILES.iter().map(|f| a.out.join(f)).collect();
         for method in renders {
             files.extend(crate::cmd_render::output_paths(&a.out.join(format!("{}.exr", method.name()))));
@@ -119,14 +121,15 @@ pub fn run(a: DemoArgs) -> Result<()> {
     let settings = RenderSettings { spp, seed: a.seed, background: Background::Env, cull_below_horizon: true, threads: a.threads };
     let job = |method: RenderMethod, label: &str, rules, preprocess_s, shadow_rays| Job::new(method, method.name(), label, method.name(), rules, preprocess_s, shadow_rays);
     let jobs = vec![
-        job(RenderMethod::Rqmc, "randomized QMC", None, 0.0, s_rqmc),
+        job(RenderMethod::Rqmc, "Monte Carlo with environment importance sampling", None, 0.0, s_rqmc),
         job(RenderMethod::Quad, "single rule", Some(&single), single_s, n),
         job(RenderMethod::QuadPerturbed, "perturbed rule", Some(&single), single_s, n),
         job(RenderMethod::QuadInterleaved, "interleaved rule", Some(&inter), inter_s, n),
+        job(RenderMethod::QuadStratified, "stratified in the rule's cells", Some(&single), single_s, n),
         job(RenderMethod::Reference, "reference", None, 0.0, reference_rays),
     ];
     let rows = render_jobs(&scene, &accel, &map, &settings, jobs, a.seed, a.quiet)?;
-    let reference = rows.last().expect("five renders").out.image.clone();
+    let reference = rows.last().expect("six renders").out.image.clone();
     let exposure = auto_exposure_stops(&reference);
 
     // Images, errors, panels.
@@ -136,15 +139,32 @@ pub fn run(a: DemoArgs) -> Result<()> {
     );
     let extra = serde_json::json!({ "resolution": [width, height], "spp": spp });
     let (table, csv, errors) = tabulate(&rows, &reference, &a.out, exposure, &extra)?;
-    md.push_str(&table);
+    // The table names methods by their command-line names; rqmc's says what it is.
+    md.push_str(&table.replacen("| rqmc |", "| rqmc: Monte Carlo with environment importance sampling |", 1));
+    // The inset: the window where the single rule's banding is worst (eye rays are shared,
+    // so silhouettes agree and the difference lies in the shadows), 4× zoomed.
+    let (cw, ch) = (width / 16, height / 16);
+    let single_img = &rows.iter().find(|r| r.job.method == RenderMethod::Quad).expect("a single-rule render").out.image;
+    let window = crate::figure6::worst_window(single_img, &reference, cw, ch);
     let mut panels = Vec::new();
     for (r, err) in rows.iter().zip(&errors) {
         let s = &r.out.stats;
         let label = match err {
-            None => format!("reference: rqmc env, S = {}\n{:.1} s, {:.0} rays/px", r.shadow_rays_per_eye_ray, s.seconds, s.shadow_rays_per_pixel()),
-            Some(e) => format!("{} ({})\n{:.1} s, {:.0} rays/px, RMSE {:.3e}", r.job.label, r.job.name, r.job.preprocess_s + s.seconds, s.shadow_rays_per_pixel(), e),
+            None => format!("reference: MC env IS, S = {}\nrender {:.1} s, {:.0} rays/px", r.shadow_rays_per_eye_ray, s.seconds, s.shadow_rays_per_pixel()),
+            Some(e) => format!(
+                "{} ({})\nbuild {:.2} s, render {:.1} s, {:.0} rays/px\nRMSE {:.3e}, 1/(MSE s) {:.2e}",
+                r.job.label,
+                r.job.name,
+                r.job.preprocess_s,
+                s.seconds,
+                s.shadow_rays_per_pixel(),
+                e,
+                1.0 / (e * e * s.seconds.max(1e-9))
+            ),
         };
-        panels.push(Panel { width, height, pixels: envquad::io::tonemap_to_srgb8(&r.out.image, exposure), label });
+        let mut pixels = envquad::io::tonemap_to_srgb8(&r.out.image, exposure);
+        crate::figure6::draw_inset(&mut pixels, width, height, window, cw, ch, 4);
+        panels.push(Panel { width, height, pixels, label });
     }
     // The sixth panel: both rule pictures, stacked.
     let (pw, ph) = (width, width / 2);
@@ -153,12 +173,14 @@ pub fn run(a: DemoArgs) -> Result<()> {
     rules_px.extend(resize(&inter_px, ow, oh, pw, h2)?);
     rules_px.resize(width * height, [40, 40, 40]);
     panels.push(Panel { width, height, pixels: rules_px, label: format!("rules: single N = {n} (top),\ninterleaved {m} x {n} (bottom)") });
-    let fig = compose(&panels, 3)?;
+    let fig = compose(&panels, 4)?;
     envquad::io::write_png_rgb8(&path("figure6.png"), fig.width, fig.height, &fig.pixels)?;
 
     md.push_str(&format!(
         "\nPreprocessing is the rule construction (single rule: incremental scheme; interleaved: §4.2, k = 4 rounds). \
-         Render seconds are the image loop alone. Every render uses the same eye rays (same seed and spp), so RMSE measures the \
+         Render seconds are the image loop alone; the efficiency is 1 / (MSE × render seconds), higher is better at equal time. \
+         quad-stratified draws one shadow ray per cell of the single rule, proportionally to the luminance inside the cell (unbiased). \
+         The insets zoom 4× into the {cw}×{ch} window where the single rule's error is largest (a shadow edge; outlined in each panel). Every render uses the same eye rays (same seed and spp), so RMSE measures the \
          shadow-ray estimator, not anti-aliasing noise. The reference is rqmc with env sampling at {reference_rays} shadow rays per \
          eye ray ({}× the comparison's 32), lowered from `envquad render --method reference`'s default 256 to keep the demo near a \
          minute on two cores; its own noise adds to every RMSE above. Total demo time {:.1} s.\n",
@@ -171,9 +193,9 @@ pub fn run(a: DemoArgs) -> Result<()> {
         say(md.trim_end());
     }
     say(&format!("wrote to {}/:", a.out.display()));
-    say("  figure6.png                      the comparison (rqmc, single, perturbed, interleaved, reference, rules)");
-    say("  {rqmc,quad,quad-perturbed,quad-interleaved,reference}.{exr,png,json}   the renders");
+    say("  figure6.png                      the comparison (rqmc, single, perturbed, interleaved, stratified, reference, rules)");
+    say("  {rqmc,quad,quad-perturbed,quad-interleaved,quad-stratified,reference}.{exr,png,json}   the renders");
     say("  rule_single.{json,png}, rule_interleaved.{json,png}   the rules and their pictures");
-    say("  results.md, results.csv          times, shadow rays per pixel, RMSE against the reference");
+    say("  results.md, results.csv          build and render times, shadow rays per pixel, RMSE against the reference, efficiency");
     Ok(())
 }

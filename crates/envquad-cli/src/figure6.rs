@@ -1,6 +1,6 @@
 //! The Figure 6 comparison shared by `envquad demo` and `envquad compare --render`: render one
 //! scene by several methods at equal shadow rays, then tabulate seconds, shadow rays and
-//! the error against a reference render.
+//! the error against a reference render, and the equal-time efficiency 1 / (MSE · render s).
 
 use crate::cmd_render::{row_progress, stats_json, summary_line, write_outputs};
 use envquad::envmap::EnvMap;
@@ -69,8 +69,8 @@ pub fn render_jobs<'a>(scene: &Scene, accel: &SceneAccel, map: &EnvMap, settings
 /// The Markdown table and CSV of `rows` against `reference` (rows that are the reference
 /// get no error), writing each render's EXR, PNG and JSON sidecar into `dir`.
 pub fn tabulate(rows: &[Row], reference: &envquad::image::RgbImage, dir: &Path, exposure: f32, extra: &serde_json::Value) -> Result<(String, String, Vec<Option<f64>>)> {
-    let mut md = String::from("| method | preprocessing s | render s | shadow rays / eye ray | shadow rays / pixel | culled | RMSE vs reference | relative MSE |\n|---|---:|---:|---:|---:|---:|---:|---:|\n");
-    let mut csv = String::from("method,preprocessing_s,render_s,shadow_rays_per_eye_ray,shadow_rays_per_pixel,culled_fraction,rmse,relative_mse\n");
+    let mut md = String::from("| method | preprocessing s | render s | shadow rays / eye ray | shadow rays / pixel | culled | RMSE vs reference | relative MSE | efficiency 1/(MSE·s) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    let mut csv = String::from("method,preprocessing_s,render_s,shadow_rays_per_eye_ray,shadow_rays_per_pixel,culled_fraction,rmse,relative_mse,efficiency\n");
     let mut errors = Vec::new();
     for r in rows {
         let is_ref = r.job.method == RenderMethod::Reference;
@@ -90,9 +90,12 @@ pub fn tabulate(rows: &[Row], reference: &envquad::image::RgbImage, dir: &Path, 
         }
         write_outputs(&dir.join(format!("{}.exr", r.job.file)), &r.out.image, exposure, &sidecar)?;
         let s = &r.out.stats;
-        let (rmse, rel) = if is_ref { ("—".to_string(), "—".to_string()) } else { (format!("{:.4e}", err.rmse), format!("{:.4e}", err.relative_mse)) };
+        // Equal-time efficiency: the inverse of MSE × render seconds (rule building is
+        // preprocessing, shown apart).
+        let efficiency = 1.0 / (err.rmse * err.rmse * s.seconds.max(1e-9));
+        let (rmse, rel, eff) = if is_ref { ("—".to_string(), "—".to_string(), "—".to_string()) } else { (format!("{:.4e}", err.rmse), format!("{:.4e}", err.relative_mse), format!("{efficiency:.3e}")) };
         md.push_str(&format!(
-            "| {} | {:.2} | {:.2} | {} | {:.0} | {:.1}% | {rmse} | {rel} |\n",
+            "| {} | {:.2} | {:.2} | {} | {:.0} | {:.1}% | {rmse} | {rel} | {eff} |\n",
             r.job.name,
             r.job.preprocess_s,
             s.seconds,
@@ -101,7 +104,7 @@ pub fn tabulate(rows: &[Row], reference: &envquad::image::RgbImage, dir: &Path, 
             100.0 * s.culled_fraction()
         ));
         csv.push_str(&format!(
-            "{},{:.6},{:.6},{},{:.3},{:.6},{},{}\n",
+            "{},{:.6},{:.6},{},{:.3},{:.6},{},{},{}\n",
             crate::common::csv_field(&r.job.name),
             r.job.preprocess_s,
             s.seconds,
@@ -110,8 +113,60 @@ pub fn tabulate(rows: &[Row], reference: &envquad::image::RgbImage, dir: &Path, 
             s.culled_fraction(),
             if is_ref { String::new() } else { format!("{:.9e}", err.rmse) },
             if is_ref { String::new() } else { format!("{:.9e}", err.relative_mse) },
+            if is_ref { String::new() } else { format!("{efficiency:.6e}") },
         ));
         errors.push((!is_ref).then_some(err.rmse));
     }
     Ok((md, csv, errors))
+}
+
+/// The top-left corner of the `cw × ch` window (stepped by a quarter window) where
+/// Σ |a − b| over the pixels is largest: where a biased render's shadows differ most.
+pub fn worst_window(a: &envquad::image::RgbImage, b: &envquad::image::RgbImage, cw: usize, ch: usize) -> (usize, usize) {
+    let (w, h) = (a.width, a.height);
+    let (cw, ch) = (cw.clamp(1, w), ch.clamp(1, h));
+    let mut best = (0.0, (0, 0));
+    for y0 in (0..=h - ch).step_by((ch / 4).max(1)) {
+        for x0 in (0..=w - cw).step_by((cw / 4).max(1)) {
+            let mut sum = 0.0;
+            for y in y0..y0 + ch {
+                for x in x0..x0 + cw {
+                    let (p, q) = (a.get(x, y), b.get(x, y));
+                    sum += (0..3).map(|c| (p[c] as f64 - q[c] as f64).abs()).sum::<f64>();
+                }
+            }
+            if sum > best.0 {
+                best = (sum, (x0, y0));
+            }
+        }
+    }
+    best.1
+}
+
+/// Draws the `cw × ch` window at `at`, enlarged `zoom` times (nearest pixel), into the
+/// bottom-right corner of the `width × height` picture, and outlines both in white.
+pub fn draw_inset(px: &mut [[u8; 3]], width: usize, height: usize, at: (usize, usize), cw: usize, ch: usize, zoom: usize) {
+    let (iw, ih) = (cw * zoom, ch * zoom);
+    if cw == 0 || ch == 0 || iw + 2 > width || ih + 2 > height || at.0 + cw > width || at.1 + ch > height {
+        return;
+    }
+    let src: Vec<[u8; 3]> = (0..ch).flat_map(|y| (0..cw).map(move |x| (x, y))).map(|(x, y)| px[(at.1 + y) * width + at.0 + x]).collect();
+    let (ox, oy) = (width - iw - 1, height - ih - 1);
+    for y in 0..ih {
+        for x in 0..iw {
+            px[(oy + y) * width + ox + x] = src[(y / zoom) * cw + x / zoom];
+        }
+    }
+    let mut outline = |x0: usize, y0: usize, x1: usize, y1: usize| {
+        for x in x0..=x1.min(width - 1) {
+            px[y0 * width + x] = [255; 3];
+            px[y1.min(height - 1) * width + x] = [255; 3];
+        }
+        for y in y0..=y1.min(height - 1) {
+            px[y * width + x0] = [255; 3];
+            px[y * width + x1.min(width - 1)] = [255; 3];
+        }
+    };
+    outline(ox - 1, oy - 1, ox + iw, oy + ih);
+    outline(at.0.saturating_sub(1), at.1.saturating_sub(1), at.0 + cw, at.1 + ch);
 }

@@ -14,7 +14,7 @@ fn quick_demo_writes_everything_it_promises() {
         .into_iter()
         .map(String::from)
         .collect::<Vec<_>>();
-    for m in ["rqmc", "quad", "quad-perturbed", "quad-interleaved", "reference"] {
+    for m in ["rqmc", "quad", "quad-perturbed", "quad-interleaved", "quad-stratified", "reference"] {
         for ext in ["exr", "png", "json"] {
             files.push(format!("{m}.{ext}"));
         }
@@ -30,7 +30,7 @@ fn quick_demo_writes_everything_it_promises() {
     let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"));
-    for m in ["rqmc", "quad", "quad-perturbed", "quad-interleaved"] {
+    for m in ["rqmc", "quad", "quad-perturbed", "quad-interleaved", "quad-stratified"] {
         let r = rows.iter().find(|r| r[0] == m).unwrap_or_else(|| panic!("no row for {m}:\n{csv}"));
         let rmse: f64 = r[col("rmse")].parse().unwrap();
         assert!(rmse > 0.0 && rmse.is_finite(), "{m}: {rmse}");
@@ -40,7 +40,7 @@ fn quick_demo_writes_everything_it_promises() {
     }
     assert!(rows.iter().any(|r| r[0] == "reference"));
     let md = std::fs::read_to_string(out.join("results.md")).unwrap();
-    for m in ["rqmc", "quad-perturbed", "quad-interleaved", "RMSE", "reference"] {
+    for m in ["rqmc", "quad-perturbed", "quad-interleaved", "quad-stratified", "Monte Carlo with environment importance sampling", "efficiency", "RMSE", "reference"] {
         assert!(md.contains(m), "results.md lacks {m}");
     }
     let fig = std::fs::read(out.join("figure6.png")).unwrap();
