@@ -156,7 +156,7 @@ pub fn run_quality(maps: &[EnvMap], meshes: &[(String, TriangleMesh)], cfg: &Qua
             };
             // The reference: the mean of two independent ones; its RMSE is half theirs.
             let (r1, _, _) = draw(RenderMethod::Reference, None, cfg.reference_rays, cfg.seed)?;
-            let (r2, _, _) = draw(RenderMethod::Reference, None, cfg.reference_rays, cfg.seed ^ 0x5eed_2)?;
+            let (r2, _, _) = draw(RenderMethod::Reference, None, cfg.reference_rays, cfg.seed ^ 0x0005_eed2)?;
             let reference = RgbImage::from_data(r1.image.width, r1.image.height, r1.image.data.iter().zip(&r2.image.data).map(|(a, b)| [0, 1, 2].map(|c| 0.5 * (a[c] + b[c]))).collect());
             let ref_rmse = 0.5 * errors(&r1.image, &r2.image).0;
             let ref_mean = mean_of(&reference);
@@ -276,7 +276,8 @@ fn summary(rows: &[Row], cfg: &QualityConfig, m_inter: usize) -> String {
 
 /// One log–log plot of relative RMSE against K per map and mesh.
 fn plots(rows: &[Row], out: &Path) -> Result<()> {
-    let mut by_scene: BTreeMap<(String, String), BTreeMap<String, Vec<(f64, f64)>>> = BTreeMap::new();
+    type Curves = BTreeMap<String, Vec<(f64, f64)>>;
+    let mut by_scene: BTreeMap<(String, String), Curves> = BTreeMap::new();
     for r in rows {
         by_scene.entry((r.map.clone(), r.mesh.clone())).or_default().entry(r.variant()).or_default().push((r.k as f64, r.rel_rmse));
     }

@@ -13,6 +13,7 @@
 //!   2009), exact region integrals over summed-area tables.
 //!
 //! Around them: [`params`] (what a build is asked for), [`history`] (what it reports),
+//! [`partition`] (a finished rule's cells, pixel by pixel, for renderers that sample in them),
 //! [`norm`] (the scalar norm of RGB radiance), and `output` (cells to rule-file data).
 //!
 //! Dependencies point one way: methods and peers use the engine and `output`; the engine

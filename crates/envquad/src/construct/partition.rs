@@ -195,7 +195,7 @@ mod tests {
         let owners = pixel_owners(&m, &rules, 0).unwrap();
         assert!(owners.iter().all(|&o| o < 9), "the rectangles tile the map");
         // Each light's weight is the integral over its rectangle.
-        let mut b = vec![0.0f64; 9];
+        let mut b = [0.0f64; 9];
         for y in 0..32 {
             for x in 0..64 {
                 b[owners[y * 64 + x] as usize] += m.image.get(x, y)[0] as f64 * m.pixel_solid_angle_sr(x, y);

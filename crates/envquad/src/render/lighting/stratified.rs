@@ -12,8 +12,9 @@
 //! The draw in cell `i`, exactly:
 //! 1. a pixel `k` of the cell with probability `P_k = Y_k Ω_k / M_i`, `Y_k` the luminance
 //!    of the pixel, `Ω_k` its exact solid angle, `M_i = Σ_{k ∈ Ω_i} Y_k Ω_k` (an alias table
-//!    over the cell's pixels, Walker 1977 / Vose 1991: O(1) per draw, two memory reads where a
-//!    CDF's binary search over a large cell took one cache miss per step, 10× slower);
+//!    over the cell's pixels, Walker 1977 / Vose 1991: O(1) per draw; with a binary search over
+//!    the cell's CDF instead, `envquad demo --quick`'s stratified render took 14.6× the `quad`
+//!    render's seconds, with the alias table 8.6×);
 //! 2. a point in the pixel: on lat-long maps uniformly in solid angle — `φ` uniform over the
 //!    pixel's span, `cos θ` uniform over its band — so `p_i(ω) = P_k / Ω_k = Y_k / M_i`,
 //!    and the weight is `L_k M_i / Y_k`; on other projections uniformly in the pixel square,
