@@ -2,11 +2,13 @@
 //! (`--env MAP`, `--mesh FILE`).
 //!
 //! Builds a single rule (N = 32) and an interleaved rule (M = 16, N = 32) for the map,
-//! renders the mesh on a plane at 640×480 with 16 eye rays per pixel by randomized
-//! quasi-Monte Carlo (32 shadow rays), the single rule, the randomly perturbed rule and the
-//! interleaved rule, plus a reference, and writes the images, a labelled side-by-side
-//! figure ([`write_figure`], also used by `envquad compare --render`), the rule pictures and a
-//! table of times, shadow rays and errors.
+//! renders the mesh on a plane at 640×480 with 16 eye rays per pixel by Monte Carlo with
+//! environment importance sampling (randomized QMC, 32 shadow rays), the single rule, the
+//! randomly perturbed rule, the interleaved rule and sampling stratified in the single rule's
+//! cells (`quad-stratified`), plus a reference, and writes the images, a labelled
+//! side-by-side figure with 4× zoomed insets of a shadow edge ([`write_figure`], also used by
+//! `envquad compare --render`), the rule pictures and a table of rule-building and render
+//! times, shadow rays, errors and equal-time efficiency.
 
 use crate::cmd_render::say;
 use crate::common::{check_map_holds, folder_display, load_map, write_text, MapOptions, MeshOptions};
@@ -75,14 +77,36 @@ pub fn embedded_mesh() -> Result<TriangleMesh> {
 /// pixels) stacked, captioned `rules_label`; three panels a row.
 pub fn write_figure(path: &Path, rows: &[Row], errors: &[Option<f64>], exposure: f32, rule_pictures: &[(usize, usize, &[[u8; 3]])], rules_label: &str) -> Result<()> {
     let (width, height) = rows.first().map(|r| (r.out.image.width, r.out.image.height)).ok_or_else(|| Error::invalid_argument("a figure needs at least one render"))?;
+    // The inset: the window where the single rule's banding is worst (eye rays are shared,
+    // so silhouettes agree and the difference lies in the shadows), 4× zoomed in every panel.
+    let (cw, ch) = ((width / 16).max(1), (height / 16).max(1));
+    let reference = rows.iter().zip(errors).find(|(_, e)| e.is_none()).map(|(r, _)| &r.out.image);
+    let single = rows.iter().find(|r| r.job.method == RenderMethod::Quad).map(|r| &r.out.image);
+    let window = match (single, reference) {
+        (Some(s), Some(r)) => Some(crate::figure6::worst_window(s, r, cw, ch)),
+        _ => None,
+    };
     let mut panels = Vec::new();
     for (r, err) in rows.iter().zip(errors) {
         let s = &r.out.stats;
         let label = match err {
-            None => format!("reference: rqmc env, S = {}\n{:.1} s, {:.0} rays/px", r.shadow_rays_per_eye_ray, s.seconds, s.shadow_rays_per_pixel()),
-            Some(e) => format!("{} ({})\n{:.1} s, {:.0} rays/px, RMSE {:.3e}", r.job.label, r.job.name, r.job.preprocess_s + s.seconds, s.shadow_rays_per_pixel(), e),
+            None => format!("reference: MC env IS, S = {}\nrender {:.1} s, {:.0} rays/px", r.shadow_rays_per_eye_ray, s.seconds, s.shadow_rays_per_pixel()),
+            Some(e) => format!(
+                "{} ({})\nbuild {:.2} s, render {:.1} s, {:.0} rays/px\nRMSE {:.3e}, 1/(MSE s) {:.2e}",
+                r.job.label,
+                r.job.name,
+                r.job.preprocess_s,
+                s.seconds,
+                s.shadow_rays_per_pixel(),
+                e,
+                1.0 / (e * e * s.seconds.max(1e-9))
+            ),
         };
-        panels.push(Panel { width, height, pixels: envquad::io::tonemap_to_srgb8(&r.out.image, exposure), label });
+        let mut pixels = envquad::io::tonemap_to_srgb8(&r.out.image, exposure);
+        if let Some(w) = window {
+            crate::figure6::draw_inset(&mut pixels, width, height, w, cw, ch, 4);
+        }
+        panels.push(Panel { width, height, pixels, label });
     }
     if !rule_pictures.is_empty() {
         // Each picture at the panel's width, as tall as a lat-long map of that width or its
@@ -95,7 +119,7 @@ pub fn write_figure(path: &Path, rows: &[Row], errors: &[Option<f64>], exposure:
         px.resize(width * height, [40, 40, 40]);
         panels.push(Panel { width, height, pixels: px, label: rules_label.to_string() });
     }
-    let fig = compose(&panels, 3)?;
+    let fig = compose(&panels, 4)?;
     envquad::io::write_png_rgb8(path, fig.width, fig.height, &fig.pixels)
 }
 
@@ -124,7 +148,7 @@ fn check_args(a: &DemoArgs, reference_rays: usize) -> Result<()> {
         return Err(Error::io(&a.out, std::io::Error::new(std::io::ErrorKind::AlreadyExists, "exists and is not a folder")));
     }
     if a.out.is_dir() {
-        let renders = [RenderMethod::Rqmc, RenderMethod::Quad, RenderMethod::QuadPerturbed, RenderMethod::QuadInterleaved, RenderMethod::Reference];
+        let renders = [RenderMethod::Rqmc, RenderMethod::Quad, RenderMethod::QuadPerturbed, RenderMethod::QuadInterleaved, RenderMethod::QuadStratified, RenderMethod::Reference];
         let mut files: Vec<PathBuf> = OUTPUT_FILES.iter().map(|f| a.out.join(f)).collect();
         for method in renders {
             files.extend(crate::cmd_render::output_paths(&a.out.join(format!("{}.exr", method.name()))));
@@ -172,14 +196,15 @@ pub fn run(a: DemoArgs) -> Result<()> {
     let settings = RenderSettings { spp, seed: a.seed, background: Background::Env, cull_below_horizon: true, threads: a.threads, cancel: None };
     let job = |method: RenderMethod, label: &str, rules, preprocess_s, shadow_rays| Job::new(method, method.name(), label, method.name(), rules, preprocess_s, shadow_rays);
     let jobs = vec![
-        job(RenderMethod::Rqmc, "randomized QMC", None, 0.0, s_rqmc),
+        job(RenderMethod::Rqmc, "Monte Carlo with environment importance sampling", None, 0.0, s_rqmc),
         job(RenderMethod::Quad, "single rule", Some(&single), single_s, n),
         job(RenderMethod::QuadPerturbed, "perturbed rule", Some(&single), single_s, n),
         job(RenderMethod::QuadInterleaved, "interleaved rule", Some(&inter), inter_s, n),
+        job(RenderMethod::QuadStratified, "stratified in the rule's cells", Some(&single), single_s, n),
         job(RenderMethod::Reference, "reference", None, 0.0, reference_rays),
     ];
     let rows = render_jobs(&scene, &accel, &map, &settings, jobs, a.seed, a.quiet)?;
-    let reference = rows.last().expect("five renders").out.image.clone();
+    let reference = rows.last().expect("six renders").out.image.clone();
     let exposure = auto_exposure_stops(&reference);
 
     // Images, errors, the figure.
@@ -192,13 +217,16 @@ pub fn run(a: DemoArgs) -> Result<()> {
     );
     let extra = serde_json::json!({ "resolution": [width, height], "spp": spp });
     let (table, csv, errors) = tabulate(&rows, &reference, &a.out, exposure, &extra)?;
-    md.push_str(&table);
+    // The table names methods by their command-line names; rqmc's says what it is.
+    md.push_str(&table.replacen("| rqmc |", "| rqmc: Monte Carlo with environment importance sampling |", 1));
     let pictures = [(ow, oh, single_px.as_slice()), (ow, oh, inter_px.as_slice())];
     write_figure(&path("figure6.png"), &rows, &errors, exposure, &pictures, &format!("rules: single N = {n} (top),\ninterleaved {m} x {n} (bottom)"))?;
 
     md.push_str(&format!(
         "\nPreprocessing is the rule construction (single rule: incremental scheme; interleaved: §4.2, k = 4 rounds). \
-         Render seconds are the image loop alone. Every render uses the same eye rays (same seed and spp), so RMSE measures the \
+         Render seconds are the image loop alone; the efficiency is 1 / (MSE × render seconds), higher is better at equal time. \
+         quad-stratified draws one shadow ray per cell of the single rule, proportionally to the luminance inside the cell (unbiased). \
+         The insets zoom 4× into the {cw}×{ch} window where the single rule's error is largest (a shadow edge; outlined in each panel). Every render uses the same eye rays (same seed and spp), so RMSE measures the \
          shadow-ray estimator, not anti-aliasing noise. The reference is rqmc with env sampling at {reference_rays} shadow rays per \
          eye ray ({}× the comparison's 32), lowered from `envquad render --method reference`'s default 256 to keep the demo near a \
          minute on two cores; its own noise adds to every RMSE above. Total demo time {:.1} s.\n",
@@ -211,9 +239,9 @@ pub fn run(a: DemoArgs) -> Result<()> {
         say(md.trim_end());
     }
     say(&format!("wrote to {}:", folder_display(&a.out)));
-    say("  figure6.png                      the comparison (rqmc, single, perturbed, interleaved, reference, rules)");
-    say("  {rqmc,quad,quad-perturbed,quad-interleaved,reference}.{exr,png,json}   the renders");
+    say("  figure6.png                      the comparison (rqmc, single, perturbed, interleaved, stratified, reference, rules)");
+    say("  {rqmc,quad,quad-perturbed,quad-interleaved,quad-stratified,reference}.{exr,png,json}   the renders");
     say("  rule_single.{json,png}, rule_interleaved.{json,png}   the rules and their pictures");
-    say("  results.md, results.csv          times, shadow rays per pixel, RMSE against the reference");
+    say("  results.md, results.csv          build and render times, shadow rays per pixel, RMSE against the reference, efficiency");
     Ok(())
 }
