@@ -124,7 +124,7 @@ pub fn run_quality(maps: &[EnvMap], meshes: &[(String, TriangleMesh)], cfg: &Qua
     }
     std::fs::create_dir_all(out.join("plots")).map_err(|e| Error::io(out, e))?;
     let m_inter = envquad::render::DEFAULT_INTERLEAVED_RULES.min(cfg.spp).max(2);
-    let settings = RenderSettings { spp: cfg.spp, seed: cfg.seed, background: Background::None, cull_below_horizon: true, threads: cfg.threads };
+    let settings = RenderSettings { spp: cfg.spp, seed: cfg.seed, background: Background::None, cull_below_horizon: true, threads: cfg.threads, cancel: None };
     let t_all = Instant::now();
     let mut rows: Vec<Row> = Vec::new();
     for map in maps {

@@ -221,6 +221,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
     md.push_str(&table.replacen("| rqmc |", "| rqmc: Monte Carlo with environment importance sampling |", 1));
     let pictures = [(ow, oh, single_px.as_slice()), (ow, oh, inter_px.as_slice())];
     write_figure(&path("figure6.png"), &rows, &errors, exposure, &pictures, &format!("rules: single N = {n} (top),\ninterleaved {m} x {n} (bottom)"))?;
+    let (cw, ch) = ((width / 16).max(1), (height / 16).max(1)); // write_figure's inset window
 
     md.push_str(&format!(
         "\nPreprocessing is the rule construction (single rule: incremental scheme; interleaved: §4.2, k = 4 rounds). \
