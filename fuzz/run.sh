@@ -53,12 +53,6 @@ if ! cargo build --release --locked --target "$TRIPLE" --target-dir "$FUZZ/targe
     fail_setup "cargo build of the fuzz targets failed (log above)"
 fi
 
-# exr also starts from the OpenEXR test fixtures (every compression, tiled files).
-extra_seeds() {
-    case $1 in
-        exr) echo "$ROOT/crates/envquad/tests/io_fixtures" ;;
-    esac
-}
 
 # The pfm target's scratch file (fuzz_targets/pfm.rs): in memory where /dev/shm exists.
 ENVQUAD_FUZZ_SCRATCH=$(mktemp -d /dev/shm/envquad-fuzz.XXXXXX 2>/dev/null || mktemp -d)
@@ -71,10 +65,13 @@ for t in "${TARGETS[@]}"; do
     mkdir -p "target/corpus/$t" "target/artifacts/$t"
     if [ -n "$RUNS" ]; then limit=(-runs="$RUNS"); else limit=(-max_total_time="$SECONDS_EACH"); fi
     log=target/logs/$t.log
+    # exr also starts from the OpenEXR test fixtures (every compression, tiled files).
+    seeds=("corpus/$t")
+    [ "$t" = exr ] && seeds+=("$ROOT/crates/envquad/tests/io_fixtures")
     # One thread for exr's block decompressor: the machine's cores are shared.
     RAYON_NUM_THREADS=1 "target/$TRIPLE/release/$t" "${limit[@]}" -timeout="$TIMEOUT" -rss_limit_mb="$RSS_MB" \
         -malloc_limit_mb="$RSS_MB" -print_final_stats=1 -artifact_prefix="target/artifacts/$t/" \
-        "target/corpus/$t" "corpus/$t" $(extra_seeds "$t") >"$log" 2>&1
+        "target/corpus/$t" "${seeds[@]}" >"$log" 2>&1
     rc=$?
     runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
     secs=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -n 1)

@@ -298,8 +298,8 @@ fn main() {
     // Scene files: the smallest, and one with every table and key.
     put(out, "scene_toml", "min.toml", b"[camera]\nposition = [0, 1, 4]\nlook_at = [0, 0, 0]\n");
     let full = "resolution = [64, 48]\n\n[camera]\nposition = [0.0, 1.0, 4.0]\nlook_at = [0, 0.5, 0]\nup = [0, 1, 0]\nfov_deg = 35\n\n\
-                [[meshes]]\npath = \"bunny.ply\"\ntranslate = [0, 0, 0]\nrotate_deg = [0, 90, 0]\nscale = 2.0\nalbedo = [0.8, 0.7, 0.6]\nsmooth = false\n\n\
-                [[meshes]]\npath = \"/abs/teapot.obj\"\nscale = [1, 2, 3]\nalbedo = 0.5\n\n\
+                [[mesh]]\npath = \"bunny.ply\"\ntranslate = [0, 0, 0]\nrotate_deg = [0, 90, 0]\nscale = 2.0\nalbedo = [0.8, 0.7, 0.6]\nsmooth = false\n\n\
+                [[mesh]]\npath = \"/abs/teapot.obj\"\nscale = [1, 2, 3]\nalbedo = 0.5\n\n\
                 [ground]\nheight = -0.5\nalbedo = 0.3\nsize = 10.0\n\n\
                 [environment]\npath = \"sky.hdr\"\nrotate_deg = 45\nup = \"z\"\nprojection = \"latlong\"\n\n\
                 [rule]\npath = \"sky.rule.json\"\n\n\
@@ -307,4 +307,30 @@ fn main() {
     put(out, "scene_toml", "full.toml", full.as_bytes());
 
     std::fs::remove_dir_all(&tmp).unwrap();
+    check_seeds(out);
+}
+
+/// Every generated seed but the truncated `real_head.hdr` is a valid file: reads without error.
+fn check_seeds(out: &Path) {
+    use envquad::io::{read_image_bytes, ReadOptions};
+    for target in ["exr", "hdr", "pfm", "ply", "obj", "rule_json", "scene_toml"] {
+        for entry in std::fs::read_dir(out.join(target)).unwrap() {
+            let path = entry.unwrap().path();
+            let name = path.file_name().unwrap().to_string_lossy();
+            if !name.starts_with("gen-") || name == "gen-real_head.hdr" {
+                continue;
+            }
+            let bytes = std::fs::read(&path).unwrap();
+            let text = || String::from_utf8(bytes.clone()).unwrap();
+            let result = match target {
+                "exr" | "hdr" | "pfm" => read_image_bytes(&bytes, &path, &ReadOptions::default()).map(drop),
+                "ply" | "obj" => envquad::scene::parse_mesh_bytes(&bytes, &path).map(drop),
+                "rule_json" => envquad::rule::rule_from_json(&text(), &path).map(drop),
+                _ => envquad::scene::SceneDescription::parse(&text(), &path).map(drop),
+            };
+            if let Err(e) = result {
+                panic!("seed {} does not read: {e}", path.display());
+            }
+        }
+    }
 }

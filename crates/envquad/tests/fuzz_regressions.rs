@@ -1,0 +1,47 @@
+//! Inputs from the fuzz targets (`fuzz/`, docs/FUZZING.md), replayed in the normal test
+//! suite: the committed seed corpora, which must keep reading as the readers change, and
+//! each input a fuzzer found to crash a reader, with what the reader must do instead.
+
+use envquad::io::{read_image_bytes, ReadOptions};
+use envquad::Error;
+use std::path::{Path, PathBuf};
+
+/// `fuzz/corpus/TARGET/` in this checkout.
+fn corpus(target: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/corpus").join(target)
+}
+
+/// Reads `bytes` with the reader `target` fuzzes, as the target does.
+fn read(target: &str, bytes: &[u8], name: &Path) -> envquad::Result<()> {
+    let text = || std::str::from_utf8(bytes).map_err(|e| Error::format(name, e.to_string()));
+    match target {
+        "exr" | "hdr" | "pfm" => read_image_bytes(bytes, name, &ReadOptions::default()).map(drop),
+        "ply" | "obj" => envquad::scene::parse_mesh_bytes(bytes, name).map(drop),
+        "rule_json" => envquad::rule::rule_from_json(text()?, name).map(drop),
+        "scene_toml" => envquad::scene::SceneDescription::parse(text()?, name).map(drop),
+        _ => unreachable!("no target {target}"),
+    }
+}
+
+#[test]
+fn every_generated_seed_reads_and_the_cut_short_one_is_refused() {
+    let mut seen = 0;
+    for target in ["exr", "hdr", "pfm", "ply", "obj", "rule_json", "scene_toml"] {
+        let mut files: Vec<PathBuf> = std::fs::read_dir(corpus(target)).unwrap().map(|e| e.unwrap().path()).collect();
+        files.sort();
+        assert!(files.len() >= 2, "fuzz/corpus/{target} has {} seeds", files.len());
+        for path in files.iter().filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("gen-")) {
+            seen += 1;
+            let bytes = std::fs::read(path).unwrap();
+            let result = read(target, &bytes, path);
+            if path.ends_with("gen-real_head.hdr") {
+                // The first 6000 bytes of a 1024x512 RLE map: a truncated file, named.
+                let e = result.expect_err("a cut-short .hdr must be refused");
+                assert!(matches!(e, Error::Format { .. }) && e.to_string().contains("gen-real_head.hdr"), "{e}");
+            } else if let Err(e) = result {
+                panic!("seed {} no longer reads: {e}", path.display());
+            }
+        }
+    }
+    assert!(seen >= 30, "only {seen} generated seeds");
+}
