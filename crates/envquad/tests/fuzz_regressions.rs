@@ -57,13 +57,13 @@ fn every_generated_seed_reads_and_the_cut_short_one_is_refused() {
 #[test]
 #[ignore = "DWA chunk counters not bounded by the chunk's length (io/exr.rs check_dwa_chunk): 4 s, 1.7 GB"]
 fn dwaa_chunk_claiming_a_16_megapixel_line_is_refused() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/io_fixtures/fuzz_dwaa_16777280x1.exr");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz_fixtures/dwaa_16777280x1.exr");
     let bytes = std::fs::read(&path).unwrap();
     let result = read_image_bytes(&bytes, &path, &ReadOptions::default());
     match result {
         Err(e) => {
             eprintln!("{e}");
-            assert!(e.to_string().contains("fuzz_dwaa_16777280x1.exr") && !e.to_string().contains('\n'), "{e}");
+            assert!(e.to_string().contains("dwaa_16777280x1.exr") && !e.to_string().contains('\n'), "{e}");
         }
         Ok(img) => panic!("read a {}x{} image from a corrupt file", img.image.width, img.image.height),
     }
