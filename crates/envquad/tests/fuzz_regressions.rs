@@ -1,0 +1,70 @@
+//! Inputs from the fuzz targets (`fuzz/`, docs/FUZZING.md), replayed in the normal test
+//! suite: the committed seed corpora, which must keep reading as the readers change, and
+//! each input a fuzzer found to crash a reader, with what the reader must do instead.
+
+use envquad::io::{read_image_bytes, ReadOptions};
+use envquad::Error;
+use std::path::{Path, PathBuf};
+
+/// `fuzz/corpus/TARGET/` in this checkout.
+fn corpus(target: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/corpus").join(target)
+}
+
+/// Reads `bytes` with the reader `target` fuzzes, as the target does.
+fn read(target: &str, bytes: &[u8], name: &Path) -> envquad::Result<()> {
+    let text = || std::str::from_utf8(bytes).map_err(|e| Error::format(name, e.to_string()));
+    match target {
+        "exr" | "hdr" | "pfm" => read_image_bytes(bytes, name, &ReadOptions::default()).map(drop),
+        "ply" | "obj" => envquad::scene::parse_mesh_bytes(bytes, name).map(drop),
+        "rule_json" => envquad::rule::rule_from_json(text()?, name).map(drop),
+        "scene_toml" => envquad::scene::SceneDescription::parse(text()?, name).map(drop),
+        _ => unreachable!("no target {target}"),
+    }
+}
+
+#[test]
+fn every_generated_seed_reads_and_the_cut_short_one_is_refused() {
+    let mut seen = 0;
+    for target in ["exr", "hdr", "pfm", "ply", "obj", "rule_json", "scene_toml"] {
+        let mut files: Vec<PathBuf> = std::fs::read_dir(corpus(target)).unwrap().map(|e| e.unwrap().path()).collect();
+        files.sort();
+        assert!(files.len() >= 2, "fuzz/corpus/{target} has {} seeds", files.len());
+        for path in files.iter().filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("gen-")) {
+            seen += 1;
+            let bytes = std::fs::read(path).unwrap();
+            let result = read(target, &bytes, path);
+            if path.ends_with("gen-real_head.hdr") {
+                // The first 6000 bytes of a 1024x512 RLE map: a truncated file, named.
+                let e = result.expect_err("a cut-short .hdr must be refused");
+                assert!(matches!(e, Error::Format { .. }) && e.to_string().contains("gen-real_head.hdr"), "{e}");
+            } else if let Err(e) = result {
+                panic!("seed {} no longer reads: {e}", path.display());
+            }
+        }
+    }
+    assert!(seen >= 30, "only {seen} generated seeds");
+}
+
+/// A fuzzer's find (`exr` target, a libFuzzer timeout): `dwaa.exr` with its data window
+/// widened to 16777280x1 pixels (under `MAX_PIXELS`) and one byte of its single DWAA chunk
+/// changed. 4.6 KB of file made the reader spend 4.4 s and 1.7 GB (peak RSS) before
+/// answering; what it must answer is an error naming the file, which it does. The cost is
+/// the open finding (docs/FUZZING.md, "Findings"): the `exr` crate's DWA decoder allocates
+/// for the claimed line before finding its DC data truncated, and `check_dwa_chunk`
+/// (io/exr.rs), which bounds the chunk's counters by its pixels, does not yet bound them by
+/// the chunk's own length. Ignored until then: it takes seconds and 1.7 GB.
+#[test]
+#[ignore = "DWA chunk counters not bounded by the chunk's length (io/exr.rs check_dwa_chunk): 4 s, 1.7 GB"]
+fn dwaa_chunk_claiming_a_16_megapixel_line_is_refused() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz_fixtures/dwaa_16777280x1.exr");
+    let bytes = std::fs::read(&path).unwrap();
+    let result = read_image_bytes(&bytes, &path, &ReadOptions::default());
+    match result {
+        Err(e) => {
+            eprintln!("{e}");
+            assert!(e.to_string().contains("dwaa_16777280x1.exr") && !e.to_string().contains('\n'), "{e}");
+        }
+        Ok(img) => panic!("read a {}x{} image from a corrupt file", img.image.width, img.image.height),
+    }
+}
