@@ -146,13 +146,20 @@ pub fn run(a: DemoArgs) -> Result<()> {
         };
         panels.push(Panel { width, height, pixels: envquad::io::tonemap_to_srgb8(&r.out.image, exposure), label });
     }
-    // The sixth panel: both rule pictures, stacked.
-    let (pw, ph) = (width, width / 2);
-    let mut rules_px = resize(&single_px, ow, oh, pw, ph.min(height / 2))?;
-    let h2 = ph.min(height / 2);
-    rules_px.extend(resize(&inter_px, ow, oh, pw, h2)?);
-    rules_px.resize(width * height, [40, 40, 40]);
-    panels.push(Panel { width, height, pixels: rules_px, label: format!("rules: single N = {n} (top),\ninterleaved {m} x {n} (bottom)") });
+    // The sixth panel: both rule pictures (their maps, without the legend strips), stacked,
+    // each 2:1 and centred.
+    let map_h = ow / 2;
+    let (ph, pw) = (height / 2, (2 * (height / 2)).min(width));
+    let mut rules_px = vec![[40u8, 40, 40]; width * height];
+    for (row, px) in [&single_px, &inter_px].into_iter().enumerate() {
+        let small = resize(&px[..ow * map_h], ow, map_h, pw, ph)?;
+        let x0 = (width - pw) / 2;
+        for y in 0..ph {
+            let dst = (row * ph + y) * width + x0;
+            rules_px[dst..dst + pw].copy_from_slice(&small[y * pw..(y + 1) * pw]);
+        }
+    }
+    panels.push(Panel { width, height, pixels: rules_px, label: format!("rules: single N = {n} (top),\ninterleaved {m} × {n} (bottom)") });
     let fig = compose(&panels, 3)?;
     envquad::io::write_png_rgb8(&path("figure6.png"), fig.width, fig.height, &fig.pixels)?;
 

@@ -49,6 +49,7 @@ pub mod rule;
 pub mod scene;
 pub mod sphere;
 pub mod threads;
+mod text;
 mod xml;
 pub mod viz;
 

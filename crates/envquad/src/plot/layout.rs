@@ -3,11 +3,11 @@
 //! so the SVG and the PNG show the same picture.
 //!
 //! Pixel coordinates have the origin at the top-left corner of the image and `y` pointing
-//! down; a pixel `(i, j)` covers `[i, i+1] × [j, j+1]`. Text is measured in cells of the
-//! 8×8 bitmap font used by the rasteriser (`8 × scale` pixels per character).
+//! down; a pixel `(i, j)` covers `[i, i+1] × [j, j+1]`. Text is measured with the embedded
+//! font's advance widths ([`crate::text::text_width`]), at sizes that grow with the plot.
 
 use super::axis::{Axis, Ticks};
-use super::legend::legend;
+use super::legend::LegendPlace;
 use super::{Plot, Style};
 
 /// An sRGB colour.
@@ -15,14 +15,34 @@ pub(crate) type Rgb = [u8; 3];
 /// A position in pixels.
 pub(crate) type Point = (f64, f64);
 
-/// Pixels per font pixel of tick labels, axis labels and legend entries (16 px glyphs),
-/// on plots at least [`SMALL_PLOT`] large; 1 (8 px glyphs) on smaller ones. Titles are one
-/// step larger where they fit.
-pub(crate) const LABEL_SCALE: u32 = 2;
-/// Below this width or height (pixels), text is drawn at scale 1.
-pub(crate) const SMALL_PLOT: (u32, u32) = (480, 320);
-/// Width and height of one character cell of the bitmap font, per unit of scale.
-pub(crate) const GLYPH_PX: f64 = 8.0;
+/// The plot size at which text has its nominal sizes ([`TextSizes`]); text scales with
+/// the smaller of width / 800 and height / 560, between 0.6 and 2.
+const NOMINAL_PLOT: (f64, f64) = (800.0, 560.0);
+/// Font sizes in pixels at [`NOMINAL_PLOT`]: tick labels, axis labels, legend, title.
+const NOMINAL_SIZES: TextSizes = TextSizes { tick: 13.0, axis: 14.0, legend: 13.0, title: 17.0 };
+/// Titles shrink to fit the width down to this fraction of their size, then end in "…".
+const MIN_TITLE_FRACTION: f64 = 0.75;
+/// Height of a line of text, as a multiple of its font size: room for accents above and
+/// descenders below.
+pub(crate) const LINE_HEIGHT: f64 = 1.2;
+
+/// Font sizes in pixels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct TextSizes {
+    pub tick: f64,
+    pub axis: f64,
+    pub legend: f64,
+    pub title: f64,
+}
+
+impl TextSizes {
+    /// The sizes for a `width × height` plot.
+    pub fn for_plot(width: f64, height: f64) -> TextSizes {
+        let k = (width / NOMINAL_PLOT.0).min(height / NOMINAL_PLOT.1).clamp(0.6, 2.0);
+        let n = NOMINAL_SIZES;
+        TextSizes { tick: n.tick * k, axis: n.axis * k, legend: n.legend * k, title: n.title * k }
+    }
+}
 
 /// Okabe & Ito's colour-blind-safe palette ("Color Universal Design", 2008), in the order
 /// data series take it: blue, vermillion, bluish green, reddish purple, orange, sky blue,
@@ -95,14 +115,16 @@ pub(crate) enum Anchor {
     End,
 }
 
-/// A line of text. `(x, y)` is on the box's centre line across the reading direction and
-/// at the box's start, middle or end along it. Vertical text reads bottom to top.
+/// A line of text. `(x, y)` is on the centre line of its capitals, across the reading
+/// direction, and at the start, middle or end of its advance along it. Vertical text reads
+/// bottom to top.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Label {
     pub x: f64,
     pub y: f64,
     pub text: String,
-    pub scale: u32,
+    /// Font size in pixels.
+    pub size: f64,
     pub anchor: Anchor,
     pub vertical: bool,
     pub color: Rgb,
@@ -194,9 +216,21 @@ pub(crate) struct Scene {
     pub shapes: Vec<Shape>,
 }
 
-/// The width of `text` in pixels at `scale`.
-pub(crate) fn text_width(text: &str, scale: u32) -> f64 {
-    text.chars().count() as f64 * GLYPH_PX * scale as f64
+/// The width of `text` in pixels at font size `size`.
+pub(crate) fn text_width(text: &str, size: f64) -> f64 {
+    crate::text::text_width(text, size)
+}
+
+/// `text` at font size `size` cut to at most `max_w` pixels wide, ending in "…" when cut.
+pub(crate) fn ellipsize(text: &str, size: f64, max_w: f64) -> String {
+    if text_width(text, size) <= max_w {
+        return text.to_string();
+    }
+    let mut out: String = text.to_string();
+    while !out.is_empty() && text_width(&format!("{}…", out.trim_end()), size) > max_w {
+        out.pop();
+    }
+    format!("{}…", out.trim_end())
 }
 
 /// The centre of the pixel containing `v`: 1-px lines there cover whole pixels.
@@ -204,144 +238,99 @@ pub(crate) fn snap(v: f64) -> f64 {
     v.floor() + 0.5
 }
 
-/// Lays out `plot`.
-pub(crate) fn layout(plot: &Plot) -> Scene {
+/// The frame, its axes and ticks, for a plot whose right margin keeps `reserve_right`
+/// pixels free (for a legend outside the frame).
+struct Frame {
+    mapping: Mapping,
+    x_ticks: Ticks,
+    y_ticks: Ticks,
+    /// The title as drawn (maybe cut), its size and the top of the frame.
+    title: (String, f64),
+}
+
+fn frame(plot: &Plot, sizes: &TextSizes, reserve_right: f64) -> Frame {
     let (w, h) = (plot.width as f64, plot.height as f64);
     let drawable = |p: &(f64, f64)| plot.x_scale.accepts(p.0) && plot.y_scale.accepts(p.1);
-    let points = || {
-        plot.series
-            .iter()
-            .flat_map(|s| s.points.iter())
-            .filter(|p| drawable(p))
-    };
+    let points = || plot.series.iter().flat_map(|s| s.points.iter()).filter(|p| drawable(p));
     let x_axis = Axis::from_values(plot.x_scale, points().map(|p| p.0));
     let y_axis = Axis::from_values(plot.y_scale, points().map(|p| p.1));
 
-    let ls = if plot.width < SMALL_PLOT.0 || plot.height < SMALL_PLOT.1 {
-        1
-    } else {
-        LABEL_SCALE
-    };
-    let label_h = GLYPH_PX * ls as f64;
-    // The largest of one step above the labels, the labels' own scale, and 1 that fits.
-    let title_scale = [ls + 1, ls, 1].into_iter().find(|&sc| text_width(&plot.title, sc) <= w - 2.0 * PAD).unwrap_or(1);
-    let title_h = GLYPH_PX * title_scale as f64;
-    let top = if plot.title.is_empty() {
-        PAD + label_h / 2.0
-    } else {
-        PAD + title_h + 14.0
-    };
-    let x_label_h = if plot.x_label.is_empty() {
-        0.0
-    } else {
-        label_h + AXIS_LABEL_GAP
-    };
-    let bottom = h - PAD - x_label_h - label_h - TICK_LABEL_GAP - MAJOR_TICK;
-    let bottom = bottom.max(top + 10.0);
+    let (tick_h, axis_h) = (LINE_HEIGHT * sizes.tick, LINE_HEIGHT * sizes.axis);
+    // The title: its own size where it fits, smaller down to a limit, then cut with "…".
+    let room = (w - 2.0 * PAD).max(1.0);
+    let fit = (room / text_width(&plot.title, sizes.title).max(1e-9)).clamp(MIN_TITLE_FRACTION, 1.0);
+    let title_size = sizes.title * fit;
+    let title = ellipsize(&plot.title, title_size, room);
+    let top = if plot.title.is_empty() { PAD + tick_h / 2.0 } else { PAD + LINE_HEIGHT * title_size + 0.5 * PAD };
+    let x_label_h = if plot.x_label.is_empty() { 0.0 } else { axis_h + AXIS_LABEL_GAP };
+    let bottom = (h - PAD - x_label_h - tick_h - TICK_LABEL_GAP - MAJOR_TICK).max(top + 10.0);
 
-    let y_ticks = y_axis.ticks(bottom - top, &|_| label_h);
-    let y_label_w = y_ticks
-        .major
-        .iter()
-        .map(|(_, l)| text_width(l, ls))
-        .fold(0.0, f64::max);
-    let y_title_w = if plot.y_label.is_empty() {
-        0.0
-    } else {
-        label_h + AXIS_LABEL_GAP
-    };
+    // Tick labels along the y axis take their line height; along x, their width.
+    let y_ticks = y_axis.ticks(bottom - top, &|_| sizes.tick);
+    let y_label_w = y_ticks.major.iter().map(|(_, l)| text_width(l, sizes.tick)).fold(0.0, f64::max);
+    let y_title_w = if plot.y_label.is_empty() { 0.0 } else { axis_h + AXIS_LABEL_GAP };
     let left = PAD + y_title_w + y_label_w + TICK_LABEL_GAP + MAJOR_TICK;
-    let x_extent = |l: &str| text_width(l, ls);
-    let mut right = (w - PAD - label_h).max(left + 10.0);
+    let x_extent = |l: &str| text_width(l, sizes.tick);
+    let mut right = (w - PAD - reserve_right - sizes.tick).max(left + 10.0);
     let mut x_ticks = x_axis.ticks(right - left, &x_extent);
     // Leave room for the half of the last x label that sticks out past the frame.
     if let Some((v, l)) = x_ticks.major.last() {
         let overhang = x_extent(l) / 2.0 - (1.0 - x_axis.unit(*v)) * (right - left);
-        if overhang > label_h - PAD {
-            right = (w - PAD - overhang).max(left + 10.0);
+        if overhang > sizes.tick - PAD {
+            right = (w - PAD - reserve_right - overhang).max(left + 10.0);
             x_ticks = x_axis.ticks(right - left, &x_extent);
         }
     }
-    let frame = Rect {
-        x0: snap(left),
-        y0: snap(top),
-        x1: snap(right),
-        y1: snap(bottom),
-    };
-    let mapping = Mapping {
-        x: x_axis,
-        y: y_axis,
-        frame,
-    };
+    let frame = Rect { x0: snap(left), y0: snap(top), x1: snap(right), y1: snap(bottom) };
+    Frame { mapping: Mapping { x: x_axis, y: y_axis, frame }, x_ticks, y_ticks, title: (title, title_size) }
+}
+
+/// Lays out `plot`: the legend goes inside the frame where it hides no data, else outside
+/// it on the right (the frame narrows to make room).
+pub(crate) fn layout(plot: &Plot) -> Scene {
+    let (w, h) = (plot.width as f64, plot.height as f64);
+    let sizes = TextSizes::for_plot(w, h);
+    let mut fr = frame(plot, &sizes, 0.0);
+    let mut series = series_shapes(plot, &fr.mapping);
+    let mut legend = super::legend::legend(plot, &fr.mapping, &series, &sizes, LegendPlace::Inside);
+    if let Some(outside) = legend.as_ref().and_then(|l| l.wants_outside) {
+        let narrowed = frame(plot, &sizes, outside);
+        // Outside only while the frame keeps most of the width.
+        if narrowed.mapping.frame.x1 - narrowed.mapping.frame.x0 >= 0.5 * w {
+            fr = narrowed;
+            series = series_shapes(plot, &fr.mapping);
+            legend = super::legend::legend(plot, &fr.mapping, &series, &sizes, LegendPlace::Outside);
+        }
+    }
+    let Frame { mapping, x_ticks, y_ticks, title: (title, title_size) } = fr;
+    let frame = mapping.frame;
 
     let mut shapes = Vec::new();
     shapes.push(grid(&mapping, &x_ticks, &y_ticks));
-    let series = series_shapes(plot, &mapping);
-    let legend = legend(plot, &mapping, &series, ls);
     shapes.extend(series.shapes);
-    shapes.push(Shape::Box {
-        rect: frame,
-        fill: None,
-        outline: Some(Stroke::solid(BLACK, 1.0, Cap::Square)),
-    });
-    shapes.extend(tick_shapes(&mapping, &x_ticks, &y_ticks, ls));
+    shapes.push(Shape::Box { rect: frame, fill: None, outline: Some(Stroke::solid(BLACK, 1.0, Cap::Square)) });
+    shapes.extend(tick_shapes(&mapping, &x_ticks, &y_ticks, sizes.tick));
 
-    let label = |x, y, text: &str, scale, anchor, vertical| {
-        Shape::Text(Label {
-            x,
-            y,
-            text: text.to_string(),
-            scale,
-            anchor,
-            vertical,
-            color: BLACK,
-        })
-    };
-    if !plot.title.is_empty() {
-        let half = text_width(&plot.title, title_scale) / 2.0;
+    let label = |x, y, text: &str, size, anchor, vertical| Shape::Text(Label { x, y, text: text.to_string(), size, anchor, vertical, color: BLACK });
+    if !title.is_empty() {
+        let half = text_width(&title, title_size) / 2.0;
         let cx = 0.5 * (frame.x0 + frame.x1);
         let cx = cx.min(w - PAD - half).max(PAD + half);
-        shapes.push(label(
-            cx,
-            PAD + title_h / 2.0,
-            &plot.title,
-            title_scale,
-            Anchor::Middle,
-            false,
-        ));
+        shapes.push(label(cx, PAD + LINE_HEIGHT * title_size / 2.0, &title, title_size, Anchor::Middle, false));
     }
     if !plot.x_label.is_empty() {
         let cx = 0.5 * (frame.x0 + frame.x1);
-        shapes.push(label(
-            cx,
-            h - PAD - label_h / 2.0,
-            &plot.x_label,
-            ls,
-            Anchor::Middle,
-            false,
-        ));
+        shapes.push(label(cx, h - PAD - LINE_HEIGHT * sizes.axis / 2.0, &plot.x_label, sizes.axis, Anchor::Middle, false));
     }
     if !plot.y_label.is_empty() {
         let cy = 0.5 * (frame.y0 + frame.y1);
-        shapes.push(label(
-            PAD + label_h / 2.0,
-            cy,
-            &plot.y_label,
-            ls,
-            Anchor::Middle,
-            true,
-        ));
+        let y_label = ellipsize(&plot.y_label, sizes.axis, (h - 2.0 * PAD).max(1.0));
+        shapes.push(label(PAD + LINE_HEIGHT * sizes.axis / 2.0, cy, &y_label, sizes.axis, Anchor::Middle, true));
     }
     if let Some(l) = &legend {
         shapes.extend(l.shapes.iter().cloned());
     }
-    Scene {
-        width: plot.width,
-        height: plot.height,
-        mapping,
-        legend: legend.map(|l| l.rect),
-        shapes,
-    }
+    Scene { width: plot.width, height: plot.height, mapping, legend: legend.map(|l| l.rect), shapes }
 }
 
 /// Light lines across the frame at the major ticks.
@@ -363,11 +352,11 @@ fn grid(m: &Mapping, x_ticks: &Ticks, y_ticks: &Ticks) -> Shape {
 }
 
 /// Outward tick marks and the tick labels.
-fn tick_shapes(m: &Mapping, x_ticks: &Ticks, y_ticks: &Ticks, ls: u32) -> Vec<Shape> {
+fn tick_shapes(m: &Mapping, x_ticks: &Ticks, y_ticks: &Ticks, size: f64) -> Vec<Shape> {
     let f = m.frame;
     let mut segments = Vec::new();
     let mut labels = Vec::new();
-    let label_h = GLYPH_PX * ls as f64;
+    let label_h = LINE_HEIGHT * size;
     let x_of = |v: f64| snap(m.to_px((v, m.y.lo)).0);
     let y_of = |v: f64| snap(m.to_px((m.x.lo, v)).1);
     for (v, text) in &x_ticks.major {
@@ -378,7 +367,7 @@ fn tick_shapes(m: &Mapping, x_ticks: &Ticks, y_ticks: &Ticks, ls: u32) -> Vec<Sh
             x,
             y,
             text: text.clone(),
-            scale: ls,
+            size,
             anchor: Anchor::Middle,
             vertical: false,
             color: BLACK,
@@ -396,7 +385,7 @@ fn tick_shapes(m: &Mapping, x_ticks: &Ticks, y_ticks: &Ticks, ls: u32) -> Vec<Sh
             x,
             y,
             text: text.clone(),
-            scale: ls,
+            size,
             anchor: Anchor::End,
             vertical: false,
             color: BLACK,

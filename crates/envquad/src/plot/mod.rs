@@ -17,18 +17,22 @@
 //! - Data series take colours from Okabe & Ito's colour-blind-safe palette, in order;
 //!   guides are thinner grey dashed lines (each guide its own dash pattern), drawn under
 //!   the data.
-//! - A legend lists the named series, in the corner of the frame that hides the fewest
-//!   data (top-right on ties).
+//! - A legend lists the named series inside the frame, in the first corner (top-right,
+//!   top-left, bottom-right, bottom-left) or edge middle that hides no line, guide or
+//!   marker; where each would, outside the frame on the right.
+//! - Text is DejaVu Sans, embedded in the library: 13 px tick labels, 14 px axis labels,
+//!   a 17 px title on an 800 × 560 plot, scaled with the plot's size; a title too wide
+//!   for the plot shrinks, then ends in "…".
 //!
 //! Layout (files in `plot/`):
 //! - `axis.rs`: ranges, ticks and tick labels of one axis;
 //! - `layout.rs`: the whole plot as a list of shapes in pixels (frame, grid, ticks,
-//!   text, series, legend), computed once and shared by both back ends, so the SVG and
-//!   the PNG show the same picture;
+//!   text, series, legend), text measured with the embedded font;
 //! - `legend.rs`: the legend box and where it goes;
-//! - `svg.rs`: that list as SVG 1.1 with real `<text>`;
-//! - `raster.rs`: that list as pixels, anti-aliased by 4×4 supersampling, with text from
-//!   the `font8x8` bitmap font.
+//! - `svg.rs`: that list as SVG 1.1 with real `<text>`.
+//!
+//! The PNG is that SVG document rendered by `resvg` (`crate::text`), so the two files
+//! show the same picture, anti-aliased, with proportional text.
 //!
 //! Bad input never panics: no series, no drawable point, a single point or equal values
 //! give a valid plot with axes over a sensible range.
@@ -42,7 +46,7 @@
 //! plot.series.push(Series::new("O(1/N)", vec![(16.0, 1.0 / 16.0), (1024.0, 1.0 / 1024.0)], Style::Guide));
 //! let svg = plot.to_svg();
 //! assert!(svg.contains("<path") && svg.contains(">lloyd</text>"));
-//! let (w, h, pixels) = plot.to_rgb8();
+//! let (w, h, pixels) = plot.to_rgb8()?;
 //! assert_eq!((w, h, pixels.len()), (800, 560, 800 * 560));
 //! # let dir = tempfile::tempdir()?;
 //! plot.write_png(&dir.path().join("max_weight.png"))?;
@@ -52,7 +56,6 @@
 mod axis;
 mod layout;
 mod legend;
-mod raster;
 mod svg;
 
 use std::path::Path;
@@ -112,8 +115,8 @@ pub struct Plot {
     pub y_scale: Scale,
     /// The curves, drawn in order (guides first, under the data).
     pub series: Vec<Series>,
-    /// Image width in pixels (SVG user units). Text is 16 px high, or 8 px on plots
-    /// narrower than 480 or lower than 320 pixels.
+    /// Image width in pixels (SVG user units). Text sizes scale with the smaller of
+    /// width / 800 and height / 560 (between 0.6 and 2 times their nominal sizes).
     pub width: u32,
     /// Image height in pixels (SVG user units).
     pub height: u32,
@@ -146,9 +149,13 @@ impl Plot {
     }
 
     /// The plot as 8-bit sRGB pixels: `(width, height, pixels)`, row-major, row 0 at the
-    /// top, laid out exactly like [`Plot::to_svg`].
-    pub fn to_rgb8(&self) -> (usize, usize, Vec<[u8; 3]>) {
-        raster::rasterize(&layout::layout(self))
+    /// top: [`Plot::to_svg`] rendered with the embedded font.
+    ///
+    /// Errors: [`crate::Error::InvalidArgument`] for a plot too large to draw (more than
+    /// `u32::MAX` pixels a side, or more pixels than memory holds).
+    pub fn to_rgb8(&self) -> Result<(usize, usize, Vec<[u8; 3]>)> {
+        let (w, h) = (self.width as usize, self.height as usize);
+        Ok((w, h, crate::text::render_svg(&self.to_svg(), w, h)?))
     }
 
     /// Writes [`Plot::to_svg`] to `path`, atomically. Errors: [`crate::Error::Io`].
@@ -160,7 +167,7 @@ impl Plot {
     /// Writes [`Plot::to_rgb8`] to `path` as a PNG, atomically. Errors:
     /// [`crate::Error::InvalidArgument`] for a zero width or height, [`crate::Error::Io`].
     pub fn write_png(&self, path: &Path) -> Result<()> {
-        let (w, h, pixels) = self.to_rgb8();
+        let (w, h, pixels) = self.to_rgb8()?;
         write_png_rgb8(path, w, h, &pixels)
     }
 }

@@ -1,13 +1,14 @@
 //! The SVG back end: writes a [`Scene`] as a standalone SVG 1.1 document with real
 //! `<text>` elements, one `<path>` per drawn series, and `<line>`, `<rect>`, `<circle>`
-//! for the rest. Text sizes follow the bitmap font the layout measures with.
+//! for the rest. Its text names the font the PNG is drawn with (DejaVu Sans, embedded in
+//! the library) first, so the two look the same where the viewer has it.
 
 use crate::xml::escape;
 use std::fmt::Write;
 
 use super::layout::{Anchor, Cap, Label, Point, Rgb, Scene, Shape, Stroke};
+use crate::text::CAP_HEIGHT;
 
-const FONT_FAMILY: &str = "DejaVu Sans, Helvetica, Arial, sans-serif";
 const CLIP_ID: &str = "envquad-plot-frame";
 
 /// The SVG document for `scene`; `title` becomes its `<title>`.
@@ -19,7 +20,8 @@ pub(crate) fn to_svg(scene: &Scene, title: &str) -> String {
     let _ = writeln!(
         s,
         "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"{w}\" height=\"{h}\" \
-         viewBox=\"0 0 {w} {h}\" font-family=\"{FONT_FAMILY}\">"
+         viewBox=\"0 0 {w} {h}\" font-family=\"{}\">",
+        crate::text::SVG_FONT_FAMILY
     );
     if !title.is_empty() {
         let _ = writeln!(s, "<title>{}</title>", escape(title));
@@ -69,7 +71,7 @@ fn shape_svg(s: &mut String, shape: &Shape) {
                 .map_or_else(String::new, |st| format!(" {}", stroke_attrs(st)));
             let _ = writeln!(
                 s,
-                "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" {fill}{stroke}/>",
+                "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" {fill}{stroke} shape-rendering=\"crispEdges\"/>",
                 num(rect.x0),
                 num(rect.y0),
                 num(rect.x1 - rect.x0),
@@ -80,7 +82,11 @@ fn shape_svg(s: &mut String, shape: &Shape) {
             if segments.is_empty() {
                 return;
             }
-            let _ = writeln!(s, "<g fill=\"none\" {}>", stroke_attrs(stroke));
+            // Grid lines, ticks and the frame lie on pixel centres: drawn without
+            // anti-aliasing they are one sharp pixel wide.
+            let axis_aligned = stroke.cap != Cap::Round && segments.iter().all(|[a, b]| a.0 == b.0 || a.1 == b.1);
+            let crisp = if axis_aligned { " shape-rendering=\"crispEdges\"" } else { "" };
+            let _ = writeln!(s, "<g fill=\"none\" {}{crisp}>", stroke_attrs(stroke));
             for [a, b] in segments {
                 let _ = writeln!(
                     s,
@@ -180,20 +186,15 @@ fn stroke_attrs(st: &Stroke) -> String {
     a
 }
 
-/// The font size whose capitals are about as tall as the bitmap font's at `scale`.
-fn font_px(scale: u32) -> f64 {
-    7.5 * scale as f64
-}
-
 fn text_svg(s: &mut String, l: &Label) {
-    let fs = font_px(l.scale);
+    let fs = l.size;
     let anchor = match l.anchor {
         Anchor::Start => "start",
         Anchor::Middle => "middle",
         Anchor::End => "end",
     };
     // Shift the baseline so the capitals are centred on the label's centre line.
-    let shift = num(0.36 * fs);
+    let shift = num(0.5 * CAP_HEIGHT * fs);
     let common = format!(
         "font-size=\"{}\" text-anchor=\"{anchor}\" fill=\"{}\"",
         num(fs),
@@ -212,7 +213,7 @@ fn text_svg(s: &mut String, l: &Label) {
             s,
             "<text x=\"{}\" y=\"{}\" {common}>{text}</text>",
             num(l.x),
-            num(l.y + 0.36 * fs)
+            num(l.y + 0.5 * CAP_HEIGHT * fs)
         );
     }
 }

@@ -1,7 +1,17 @@
 //! Tests of the whole plot: layout, both back ends, files, degenerate inputs.
 
-use super::layout::{layout, Rect, Shape, PALETTE};
+use super::layout::{layout, text_width, Label, Rect, Scene, Shape, PALETTE};
 use super::*;
+
+/// The text labels of a scene.
+fn labels(scene: &Scene) -> Vec<&Label> {
+    scene.shapes.iter().filter_map(|s| if let Shape::Text(l) = s { Some(l) } else { None }).collect()
+}
+
+/// Whether two colours differ by at most `tol` in every channel.
+fn near(a: [u8; 3], b: [u8; 3], tol: u8) -> bool {
+    a.iter().zip(&b).all(|(x, y)| x.abs_diff(*y) <= tol)
+}
 
 fn log_log() -> Plot {
     let ns = [16.0, 32.0, 64.0, 128.0, 256.0, 512.0, 1024.0];
@@ -87,23 +97,25 @@ fn data_to_pixel_mapping_is_monotone_and_inside_the_frame() {
 fn png_marker_at_a_data_point_has_the_series_colour() {
     let plot = log_log();
     let scene = layout(&plot);
-    let img = plot.to_rgb8();
+    let img = plot.to_rgb8().unwrap();
     assert_eq!((img.0, img.1, img.2.len()), (800, 560, 800 * 560));
     for (series, colour) in [(2, PALETTE[0]), (3, PALETTE[1])] {
         for &p in &plot.series[series].points {
             let at = scene.mapping.to_px(p);
-            assert_eq!(
-                pixel(&img, at),
-                colour,
-                "series {series} point {p:?} at pixel {at:?}"
-            );
+            assert!(near(pixel(&img, at), colour, 2), "series {series} point {p:?} at pixel {at:?}: {:?}", pixel(&img, at));
         }
     }
     // The background is white and the frame black.
     assert_eq!(img.2[0], [255, 255, 255]);
     let f = scene.mapping.frame;
-    assert_eq!(pixel(&img, (f.x0, 0.5 * (f.y0 + f.y1))), [0, 0, 0]);
-    assert_eq!(pixel(&img, (0.5 * (f.x0 + f.x1), f.y1)), [0, 0, 0]);
+    for at in [(f.x0, 0.5 * (f.y0 + f.y1)), (0.5 * (f.x0 + f.x1), f.y1)] {
+        assert!(near(pixel(&img, at), [0, 0, 0], 2), "frame at {at:?}: {:?}", pixel(&img, at));
+    }
+    // Anti-aliased: the image holds many levels of grey and colour, not just the palette.
+    let mut levels: Vec<[u8; 3]> = img.2.clone();
+    levels.sort_unstable();
+    levels.dedup();
+    assert!(levels.len() > 200, "{} distinct colours", levels.len());
 }
 
 #[test]
@@ -111,7 +123,7 @@ fn png_y_label_is_rotated() {
     let mut plot = Plot::new("", "", "a long label", Scale::Linear, Scale::Linear);
     plot.series
         .push(Series::new("", vec![(0.0, 0.0), (1.0, 1.0)], Style::Line));
-    let (w, _, px) = plot.to_rgb8();
+    let (w, _, px) = plot.to_rgb8().unwrap();
     // Dark pixels in the left margin, left of the tick labels, come from the y label only.
     let dark: Vec<(usize, usize)> = (0..560)
         .flat_map(|y| (0..32).map(move |x| (x, y)))
@@ -120,7 +132,9 @@ fn png_y_label_is_rotated() {
     let (xs, ys): (Vec<usize>, Vec<usize>) = dark.iter().copied().unzip();
     let width = xs.iter().max().unwrap() - xs.iter().min().unwrap() + 1;
     let height = ys.iter().max().unwrap() - ys.iter().min().unwrap() + 1;
-    assert!(width <= 16 && height > 150, "label box {width}x{height}");
+    // Proportional text: the label's ink runs as long as its measured advance (14 px font).
+    let advance = text_width("a long label", 14.0);
+    assert!(width <= 16 && (height as f64 - advance).abs() < 6.0, "label box {width}x{height}, advance {advance}");
 }
 
 #[test]
@@ -137,7 +151,7 @@ fn svg_has_one_path_per_series_escaped_text_and_the_same_frame() {
     assert!(svg.contains(">a&lt;b &amp; c</text>"), "{svg}");
     assert!(svg.contains("x &lt; y &amp; &quot;z&quot;"), "{svg}");
     assert!(!svg.contains("a<b") && !svg.contains("x < y"), "{svg}");
-    assert!(svg.contains("font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\""));
+    assert!(svg.contains("font-family=\"DejaVu Sans, Verdana, Arial, sans-serif\""));
     for label in [
         "10",
         "100",
@@ -274,7 +288,7 @@ fn degenerate_inputs_give_valid_plots() {
             !svg.contains("NaN") && !svg.contains("inf"),
             "{plot:?}\n{svg}"
         );
-        let (w, h, px) = plot.to_rgb8();
+        let (w, h, px) = plot.to_rgb8().unwrap();
         assert_eq!(
             (w, h, px.len()),
             (
@@ -293,9 +307,21 @@ fn degenerate_inputs_give_valid_plots() {
                 .count();
             assert!(texts >= 4 + 3, "{plot:?}: {texts} labels");
             assert!(
-                px.iter().filter(|p| **p == [0, 0, 0]).count() > 1000,
+                px.iter().filter(|p| near(**p, [0, 0, 0], 2)).count() > 1000,
                 "{plot:?}: no frame drawn"
             );
+            // Every label lies on the canvas.
+            for l in labels(&scene) {
+                let half = text_width(&l.text, l.size) / 2.0;
+                let (along, across) = if l.vertical { (l.y, l.x) } else { (l.x, l.y) };
+                let extent = if l.vertical { plot.height } else { plot.width } as f64;
+                let (lo, hi) = match l.anchor {
+                    super::layout::Anchor::Start => (along, along + 2.0 * half),
+                    super::layout::Anchor::Middle => (along - half, along + half),
+                    super::layout::Anchor::End => (along - 2.0 * half, along),
+                };
+                assert!(lo >= -0.5 && hi <= extent + 0.5 && across > 0.0, "{:?} off the canvas: {lo}..{hi} of {extent}", l.text);
+            }
         }
     }
 }
@@ -340,7 +366,7 @@ fn example_plot_to_tmp() {
     let t = std::time::Instant::now();
     let n = 20;
     for _ in 0..n {
-        std::hint::black_box(plot.to_rgb8());
+        std::hint::black_box(plot.to_rgb8().unwrap());
     }
     println!(
         "to_rgb8 800x560: {:.2} ms",
@@ -374,22 +400,78 @@ fn example_plot_to_tmp() {
 }
 
 #[test]
-fn long_titles_shrink_to_fit_the_canvas() {
-    for len in [20usize, 45, 70, 90] {
+fn long_titles_shrink_then_end_in_an_ellipsis_inside_the_canvas() {
+    let mut last_size = f64::INFINITY;
+    for len in [20usize, 60, 75, 90, 200] {
         let title: String = "t".repeat(len);
         let plot = Plot::new(title.clone(), "x", "y", Scale::Linear, Scale::Linear);
         let scene = layout(&plot);
-        let t = scene
-            .shapes
-            .iter()
-            .find_map(|s| match s {
-                Shape::Text(l) if l.text == title => Some(l.clone()),
-                _ => None,
-            })
-            .expect("the title is drawn");
-        let half = super::layout::text_width(&t.text, t.scale) / 2.0;
-        // Fits inside the canvas when any scale can make it fit (90 × 8 px does at scale 1).
-        assert!(t.x - half >= 0.0 && t.x + half <= plot.width as f64, "{len} characters at scale {}", t.scale);
-        assert_eq!(t.scale, if len <= 32 { 3 } else if len <= 48 { 2 } else { 1 }, "{len}");
+        let t = labels(&scene)[..].iter().find(|l| l.text.starts_with("ttt")).map(|l| (*l).clone()).expect("the title is drawn");
+        let half = text_width(&t.text, t.size) / 2.0;
+        assert!(t.x - half >= 0.0 && t.x + half <= plot.width as f64, "{len} characters at {} px", t.size);
+        assert!(t.size <= last_size && t.size >= 0.75 * 17.0 - 1e-9, "{len}: {} px", t.size);
+        last_size = t.size;
+        // Short titles keep their text and full size; only what cannot fit is cut.
+        if len == 20 {
+            assert_eq!((t.text.as_str(), t.size), (title.as_str(), 17.0));
+        }
+        if len == 200 {
+            assert!(t.text.ends_with('…') && t.text.len() < title.len(), "{}", t.text);
+        }
     }
+}
+
+#[test]
+fn labels_carry_the_intended_unicode_text() {
+    let mut plot = Plot::new("venice: largest weight", "N (lights)", "max |B_i| (luminance × sr)", Scale::Log10, Scale::Log10);
+    plot.series.push(Series::new("‖B_i‖ ≤ σ", vec![(16.0, 0.5), (256.0, 0.05)], Style::LineMarkers));
+    plot.series.push(Series::new("O(1/√N)", vec![(16.0, 0.5), (256.0, 0.125)], Style::Guide));
+    let svg = plot.to_svg();
+    for text in ["max |B_i| (luminance × sr)", "‖B_i‖ ≤ σ", "O(1/√N)", "venice: largest weight"] {
+        assert!(svg.contains(&format!(">{text}</text>")), "{text} missing from\n{svg}");
+    }
+    // The rotated y label is the same string in the layout the PNG is drawn from.
+    let scene = layout(&plot);
+    assert!(labels(&scene).iter().any(|l| l.vertical && l.text == "max |B_i| (luminance × sr)"));
+    // Proportional widths: "|" is narrower than "B", unlike a fixed-width bitmap font.
+    assert!(text_width("|", 14.0) < 0.5 * text_width("B", 14.0));
+}
+
+#[test]
+fn legends_never_cover_data_and_go_outside_when_the_frame_is_full() {
+    // Every line, guide and marker sampled every pixel: none may lie under the legend box.
+    let covered = |plot: &Plot| {
+        let scene = layout(plot);
+        let r = scene.legend.expect("a legend");
+        let m = scene.mapping;
+        let mut hits = 0;
+        for s in &plot.series {
+            for w in s.points.windows(2) {
+                let (a, b) = (m.to_px(w[0]), m.to_px(w[1]));
+                let n = (a.0 - b.0).hypot(a.1 - b.1).ceil() as usize + 1;
+                hits += (0..=n).filter(|&k| {
+                    let t = k as f64 / n as f64;
+                    r.contains((a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1)), 1.0)
+                }).count();
+            }
+        }
+        (hits, r, scene.mapping.frame)
+    };
+    // The compare plots' shape: decreasing curves and two guides fanning out from the first point.
+    let (hits, r, f) = covered(&log_log());
+    assert_eq!(hits, 0, "{r:?}");
+    assert!(r.x1 <= f.x1 && r.y1 <= f.y1, "inside the frame: {r:?} {f:?}");
+    // Data across the whole frame (a zigzag through every corner and edge middle): outside.
+    let mut full = Plot::new("full", "x", "y", Scale::Linear, Scale::Linear);
+    let zig: Vec<(f64, f64)> = (0..=40).map(|i| (i as f64, if i % 2 == 0 { 0.0 } else { 1.0 })).collect();
+    full.series.push(Series::new("zigzag", zig, Style::Line));
+    full.series.push(Series::new("flat", vec![(0.0, 0.5), (40.0, 0.5)], Style::Guide));
+    let (hits, r, f) = covered(&full);
+    assert_eq!(hits, 0, "{r:?}");
+    assert!(r.x0 > f.x1 && r.x1 <= full.width as f64, "outside, right of the frame: {r:?} {f:?}");
+    // Too narrow to go outside: the least covered place inside.
+    full.width = 300;
+    let scene = layout(&full);
+    let r = scene.legend.unwrap();
+    assert!(r.x1 <= scene.mapping.frame.x1, "{r:?}");
 }

@@ -1,5 +1,5 @@
-//! Comparison figures: 8-bit panels laid out in a grid, each with a text label above it,
-//! drawn with the public-domain 8×8 bitmap font of the `font8x8` crate.
+//! Comparison figures: 8-bit panels laid out in a grid, each with a caption above it in
+//! DejaVu Sans (embedded, rendered by `resvg`: see `crate::text`).
 
 use crate::error::{Error, Result};
 
@@ -27,69 +27,76 @@ pub struct Figure {
     pub pixels: Vec<[u8; 3]>,
 }
 
-/// Pixels per font pixel of the captions.
-pub const LABEL_SCALE: usize = 2;
+/// Font size of the captions, in pixels.
+pub const CAPTION_SIZE: f64 = 16.0;
+/// Font size of captions whose lines do not fit their panel at [`CAPTION_SIZE`].
+pub const SMALL_CAPTION_SIZE: f64 = 11.0;
+/// Baseline-to-baseline distance of caption lines, as a multiple of the font size.
+const LINE_SPACING: f64 = 1.25;
 const PAD: usize = 6;
 
-/// Draws `text` with its top-left corner at `(x0, y0)`, each font pixel a `scale × scale`
-/// block; characters outside printable ASCII draw as `?`; clipped to the image.
-#[allow(clippy::too_many_arguments)] // a canvas (3), a position (2), the text and its look (3)
-pub fn draw_text(pixels: &mut [[u8; 3]], width: usize, height: usize, x0: usize, y0: usize, text: &str, scale: usize, color: [u8; 3]) {
+/// `text`'s lines as SVG `<text>` elements, the first line's top (its ascent) at `(x0, y0)`.
+fn text_svg(out: &mut String, x0: f64, y0: f64, text: &str, size: f64, color: [u8; 3]) {
+    use std::fmt::Write;
+    let ascent = 0.76 * size;
     for (line_no, line) in text.split('\n').enumerate() {
-        let y_line = y0 + line_no * 10 * scale;
-        for (i, ch) in line.chars().enumerate() {
-            let code = if (' '..='~').contains(&ch) { ch as usize } else { '?' as usize };
-            let glyph = font8x8::legacy::BASIC_LEGACY[code];
-            for (gy, bits) in glyph.iter().enumerate() {
-                for gx in 0..8 {
-                    if bits >> gx & 1 == 0 {
-                        continue;
-                    }
-                    for sy in 0..scale {
-                        for sx in 0..scale {
-                            let x = x0 + (i * 8 + gx) * scale + sx;
-                            let y = y_line + gy * scale + sy;
-                            if x < width && y < height {
-                                pixels[y * width + x] = color;
-                            }
-                        }
-                    }
-                }
-            }
-        }
+        let y = y0 + ascent + line_no as f64 * LINE_SPACING * size;
+        let _ = writeln!(
+            out,
+            "<text x=\"{x0:.1}\" y=\"{y:.1}\" font-size=\"{size:.1}\" fill=\"#{:02x}{:02x}{:02x}\" xml:space=\"preserve\">{}</text>",
+            color[0],
+            color[1],
+            color[2],
+            crate::xml::escape(line)
+        );
     }
 }
 
-/// The height of a caption strip of `lines` lines at `scale`.
-fn label_height(lines: usize, scale: usize) -> usize {
-    lines.max(1) * 10 * scale + PAD
+fn svg_document(width: usize, height: usize, body: &str) -> String {
+    format!("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height}\" font-family=\"{}\">\n{body}</svg>\n", crate::text::SVG_FONT_FAMILY)
 }
 
-/// `label`'s lines broken at spaces into lines of at most `max_chars` characters (a longer
-/// word is cut), so that a caption never runs into the next cell.
-fn wrap(label: &str, max_chars: usize) -> String {
-    let max_chars = max_chars.max(1);
+/// Draws `text` (DejaVu Sans, anti-aliased) with the top of its first line at `(x0, y0)`,
+/// `size` pixels high; `\n` starts a new line; clipped to the image.
+///
+/// Errors: [`Error::InvalidArgument`] when `pixels` are not `width × height`.
+#[allow(clippy::too_many_arguments)] // a canvas (3), a position (2), the text and its look (3)
+pub fn draw_text(pixels: &mut [[u8; 3]], width: usize, height: usize, x0: usize, y0: usize, text: &str, size: f64, color: [u8; 3]) -> Result<()> {
+    let mut body = String::new();
+    text_svg(&mut body, x0 as f64, y0 as f64, text, size, color);
+    crate::text::render_svg_over(&svg_document(width, height, &body), width, height, pixels)
+}
+
+/// The height of a caption strip of `lines` lines at font size `size`.
+fn label_height(lines: usize, size: f64) -> usize {
+    (lines.max(1) as f64 * LINE_SPACING * size).ceil() as usize + PAD
+}
+
+/// `label`'s lines broken at spaces into lines at most `max_w` pixels wide at font size
+/// `size` (a longer word is cut), so that a caption never runs into the next cell.
+fn wrap(label: &str, max_w: f64, size: f64) -> String {
+    let fits = |s: &str| crate::text::text_width(s, size) <= max_w;
     let mut out: Vec<String> = Vec::new();
     for line in label.split('\n') {
         let mut current = String::new();
         for word in line.split(' ') {
-            let needed = if current.is_empty() { word.chars().count() } else { current.chars().count() + 1 + word.chars().count() };
-            if needed <= max_chars {
-                if !current.is_empty() {
-                    current.push(' ');
-                }
-                current.push_str(word);
+            let joined = if current.is_empty() { word.to_string() } else { format!("{current} {word}") };
+            if fits(&joined) {
+                current = joined;
                 continue;
             }
             if !current.is_empty() {
                 out.push(std::mem::take(&mut current));
             }
-            let chars: Vec<char> = word.chars().collect();
-            for (k, piece) in chars.chunks(max_chars).enumerate() {
-                if k > 0 {
+            // The word alone: cut into pieces that fit (at least one character each).
+            for ch in word.chars() {
+                let longer = format!("{current}{ch}");
+                if !current.is_empty() && !fits(&longer) {
                     out.push(std::mem::take(&mut current));
+                    current.push(ch);
+                } else {
+                    current = longer;
                 }
-                current = piece.iter().collect();
             }
         }
         out.push(current);
@@ -99,8 +106,8 @@ fn wrap(label: &str, max_chars: usize) -> String {
 
 /// Lays `panels` out left to right, `columns` per row, each cell as large as the largest
 /// panel with the caption above it, white text on a dark grey background. Captions are drawn
-/// at [`LABEL_SCALE`] when every line fits the panel width, else at half that, wrapped at
-/// spaces to the panel width (`envquad demo --quick`'s panels are 160 pixels wide).
+/// at [`CAPTION_SIZE`] when every line fits the panel width, else at [`SMALL_CAPTION_SIZE`],
+/// wrapped at spaces to the panel width (`envquad demo --quick`'s panels are 160 pixels wide).
 ///
 /// Errors: [`Error::InvalidArgument`] naming the panel when its `pixels` are not
 /// `width × height` (the fields are public).
@@ -111,23 +118,28 @@ pub fn compose(panels: &[Panel], columns: usize) -> Result<Figure> {
     let columns = columns.clamp(1, panels.len().max(1));
     let text_w = panels.iter().map(|p| p.width).max().unwrap_or(1);
     let cell_w = text_w + PAD;
-    let fits = |scale: usize| panels.iter().flat_map(|p| p.label.split('\n')).all(|l| l.chars().count() * 8 * scale <= text_w);
-    let scale = if fits(LABEL_SCALE) { LABEL_SCALE } else { 1 };
-    let labels: Vec<String> = panels.iter().map(|p| wrap(&p.label, text_w / (8 * scale))).collect();
+    let fits = |size: f64| panels.iter().flat_map(|p| p.label.split('\n')).all(|l| crate::text::text_width(l, size) <= text_w as f64);
+    let size = if fits(CAPTION_SIZE) { CAPTION_SIZE } else { SMALL_CAPTION_SIZE };
+    let labels: Vec<String> = panels.iter().map(|p| wrap(&p.label, text_w as f64, size)).collect();
     let lines = labels.iter().map(|l| l.split('\n').count()).max().unwrap_or(1);
-    let lh = label_height(lines, scale);
+    let lh = label_height(lines, size);
     let cell_h = panels.iter().map(|p| p.height).max().unwrap_or(1) + lh + PAD;
     let rows = panels.len().div_ceil(columns).max(1);
     let (width, height) = (columns * cell_w + PAD, rows * cell_h + PAD);
     let mut pixels = vec![[40u8, 40, 40]; width * height];
+    let mut captions = String::new();
     for (k, p) in panels.iter().enumerate() {
         let (cx, cy) = (PAD + (k % columns) * cell_w, PAD + (k / columns) * cell_h);
-        draw_text(&mut pixels, width, height, cx, cy, &labels[k], scale, [255, 255, 255]);
+        // Each caption clipped to its own text column.
+        captions.push_str(&format!("<clipPath id=\"c{k}\"><rect x=\"{cx}\" y=\"{cy}\" width=\"{text_w}\" height=\"{lh}\"/></clipPath><g clip-path=\"url(#c{k})\">\n"));
+        text_svg(&mut captions, cx as f64, cy as f64, &labels[k], size, [255, 255, 255]);
+        captions.push_str("</g>\n");
         for y in 0..p.height {
             let dst = (cy + lh + y) * width + cx;
             pixels[dst..dst + p.width].copy_from_slice(&p.pixels[y * p.width..(y + 1) * p.width]);
         }
     }
+    crate::text::render_svg_over(&svg_document(width, height, &captions), width, height, &mut pixels)?;
     Ok(Figure { width, height, pixels })
 }
 
@@ -171,9 +183,13 @@ mod tests {
     #[test]
     fn text_marks_pixels_and_compose_places_panels() {
         let mut px = vec![[0u8; 3]; 40 * 20];
-        draw_text(&mut px, 40, 20, 0, 0, "A", 1, [255, 0, 0]);
-        let lit = px.iter().filter(|p| p[0] == 255).count();
-        assert!(lit > 8 && lit < 64, "{lit}");
+        draw_text(&mut px, 40, 20, 0, 0, "A", 12.0, [255, 0, 0]).unwrap();
+        let lit = px.iter().filter(|p| p[0] > 128).count();
+        assert!(lit > 8 && lit < 120, "{lit}");
+        // Anti-aliased: partly covered pixels between ink and background.
+        assert!(px.iter().any(|p| p[0] > 30 && p[0] < 220), "no grey edge");
+        assert!(px.iter().all(|p| p[1] == 0 && p[2] == 0));
+        assert!(draw_text(&mut px, 41, 20, 0, 0, "A", 12.0, [255, 0, 0]).is_err());
         let p = Panel { width: 4, height: 3, pixels: vec![[9, 9, 9]; 12], label: "x".into() };
         let f = compose(&[p.clone(), p.clone(), p], 2).unwrap();
         assert_eq!(f.pixels.len(), f.width * f.height);
@@ -184,24 +200,33 @@ mod tests {
 
     #[test]
     fn captions_wrap_to_their_cell_and_never_reach_the_next() {
-        assert_eq!(wrap("0.6 s, 113 rays/px, RMSE 7.552e-3", 20), "0.6 s, 113 rays/px,\nRMSE 7.552e-3");
-        assert_eq!(wrap("randomized QMC (rqmc)\nab", 10), "randomized\nQMC (rqmc)\nab");
-        assert_eq!(wrap("abcdefghijkl x", 5), "abcde\nfghij\nkl x");
-        // Two 40-pixel panels with long captions: scale 1, wrapped, and no caption pixel in the
-        // other cell's columns.
+        let w = |s: &str| crate::text::text_width(s, SMALL_CAPTION_SIZE);
+        // Wrapped at spaces to the measured width; a word wider than the line is cut.
+        let wrapped = wrap("0.6 s, 113 rays/px, RMSE 7.552e-3", w("0.6 s, 113 rays/px,") + 0.5, SMALL_CAPTION_SIZE);
+        assert_eq!(wrapped, "0.6 s, 113 rays/px,\nRMSE 7.552e-3");
+        assert_eq!(wrap("randomized QMC (rqmc)\nab", w("QMC (rqmc)") + 0.5, SMALL_CAPTION_SIZE), "randomized\nQMC (rqmc)\nab");
+        let cut = wrap("abcdefghijkl x", w("abcde") + 0.5, SMALL_CAPTION_SIZE);
+        assert!(cut.lines().count() >= 3 && cut.lines().all(|l| w(l) <= w("abcde") + 0.5), "{cut}");
+        assert_eq!(cut.replace(['\n', ' '], ""), "abcdefghijklx");
+        // Two 40-pixel panels with long captions: the small size, wrapped, and no caption
+        // pixel in the other cell's columns.
         let p = |label: &str| Panel { width: 40, height: 2, pixels: vec![[9, 9, 9]; 80], label: label.into() };
         let f = compose(&[p("aaaaaaaaaaaa bbbb"), p("cccccccccccc")], 2).unwrap();
         let cell_w = 40 + PAD;
+        let mut ink = 0;
         for y in 0..f.height {
             for x in 0..f.width {
-                if f.pixels[y * f.width + x] == [255, 255, 255] {
+                let q = f.pixels[y * f.width + x];
+                if q != [40, 40, 40] && q != [9, 9, 9] {
+                    ink += 1;
                     let col = (x.saturating_sub(PAD)) / cell_w;
                     assert!(x >= PAD + col * cell_w && x < PAD + col * cell_w + 40, "caption pixel at x = {x} outside its cell's text width");
                 }
             }
         }
-        // A caption that fits keeps the large scale: a wide panel's figure is as before.
+        assert!(ink > 50, "{ink} caption pixels");
+        // A caption that fits keeps the large size: a wide panel's figure is one line high.
         let wide = compose(&[Panel { width: 200, height: 2, pixels: vec![[9, 9, 9]; 400], label: "short".into() }], 1).unwrap();
-        assert_eq!(wide.height, 2 + label_height(1, LABEL_SCALE) + 2 * PAD);
+        assert_eq!(wide.height, 2 + label_height(1, CAPTION_SIZE) + 2 * PAD);
     }
 }
