@@ -261,7 +261,7 @@ pub fn run(a: CompareArgs) -> Result<()> {
             let _ = writeln!(md, "| {} | {} | {:.3} | {:.3} | {:.3} |", map.source.file, m.name(), s1, worst, s2);
         }
         let anchor: Vec<(f64, f64)> = of(methods[0]).iter().map(|r| (r.n as f64, r.m.max_weight)).collect();
-        let mut p = Plot::new(format!("{st}: largest weight"), "N (lights)", "max |B_i| (luminance x sr)", Scale::Log10, Scale::Log10);
+        let mut p = Plot::new(format!("{st}: largest weight"), "N (lights)", "max |B_i| (luminance × sr)", Scale::Log10, Scale::Log10);
         p.series = series(&|r| Some(r.m.max_weight));
         p.series.extend(guides(&anchor, &ns));
         write_plot(&plots, &format!("{st}_max_weight"), &p, &mut written)?;
