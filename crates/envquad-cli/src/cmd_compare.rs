@@ -266,7 +266,7 @@ pub fn run(a: CompareArgs) -> Result<()> {
             let _ = writeln!(md, "| {} | {} | {:.3} | {:.3} | {:.3} |", map.source.file, m.name(), s1, worst, s2);
         }
         let anchor: Vec<(f64, f64)> = of(methods[0]).iter().map(|r| (r.n as f64, r.m.max_weight)).collect();
-        let mut p = Plot::new(format!("{st}: largest weight"), "N (lights)", "max |B_i| (luminance x sr)", Scale::Log10, Scale::Log10);
+        let mut p = Plot::new(format!("{st}: largest weight"), "N (lights)", "max |B_i| (luminance × sr)", Scale::Log10, Scale::Log10);
         p.series = series(&|r| Some(r.m.max_weight));
         p.series.extend(guides(&anchor, &ns));
         write_plot(&plots, &format!("{st}_max_weight"), &p, &mut written)?;
@@ -529,7 +529,9 @@ fn figure6_tables(a: &CompareArgs, scenes: Vec<PreparedScene>, (width, height): 
         // The demo's figure: every render side by side, then the single and interleaved rules.
         let overlay = |set: &RuleSet, cells: bool| rule_overlay(map, set, &OverlayOptions { width: 1024, cells, ..Default::default() });
         let ((sw, sh, single_px), (iw, ih, inter_px)) = (overlay(&single, true), overlay(&inter, false));
-        let pictures = [(sw, sh, single_px.as_slice()), (iw, ih, inter_px.as_slice())];
+        // The maps of the rule pictures, without their legend strips.
+        let (sh, ih) = (sh.min(sw / 2), ih.min(iw / 2));
+        let pictures = [(sw, sh, &single_px[..sw * sh]), (iw, ih, &inter_px[..iw * ih])];
         crate::cmd_demo::write_figure(&dir.join("figure6.png"), &rows, &errors, exposure, &pictures, &format!("rules: single N = {n} (top),\ninterleaved {m} x {n} (bottom)"))?;
         let _ = writeln!(md, "\n### {} under {} ({} triangles)\n\n{}", mesh_name, map.source.file, scene.triangle_count(), table);
         for line in scene_csv.lines().skip(1) {

@@ -109,14 +109,19 @@ pub fn write_figure(path: &Path, rows: &[Row], errors: &[Option<f64>], exposure:
         panels.push(Panel { width, height, pixels, label });
     }
     if !rule_pictures.is_empty() {
-        // Each picture at the panel's width, as tall as a lat-long map of that width or its
-        // share of the panel, whichever is less.
-        let h = (width / 2).min(height / rule_pictures.len());
-        let mut px = Vec::with_capacity(width * height);
-        for &(w, ht, pixels) in rule_pictures {
-            px.extend(resize(pixels, w, ht, width, h)?);
+        // The pictures stacked, each 2:1 (a lat-long map) and centred, as tall as its share
+        // of the panel allows.
+        let ph = (width / 2).min(height / rule_pictures.len());
+        let pw = (2 * ph).min(width);
+        let x0 = (width - pw) / 2;
+        let mut px = vec![[40u8, 40, 40]; width * height];
+        for (row, &(w, ht, pixels)) in rule_pictures.iter().enumerate() {
+            let small = resize(pixels, w, ht, pw, ph)?;
+            for y in 0..ph {
+                let dst = (row * ph + y) * width + x0;
+                px[dst..dst + pw].copy_from_slice(&small[y * pw..(y + 1) * pw]);
+            }
         }
-        px.resize(width * height, [40, 40, 40]);
         panels.push(Panel { width, height, pixels: px, label: rules_label.to_string() });
     }
     let fig = compose(&panels, 4)?;
@@ -219,8 +224,10 @@ pub fn run(a: DemoArgs) -> Result<()> {
     let (table, csv, errors) = tabulate(&rows, &reference, &a.out, exposure, &extra)?;
     // The table names methods by their command-line names; rqmc's says what it is.
     md.push_str(&table.replacen("| rqmc |", "| rqmc: Monte Carlo with environment importance sampling |", 1));
-    let pictures = [(ow, oh, single_px.as_slice()), (ow, oh, inter_px.as_slice())];
-    write_figure(&path("figure6.png"), &rows, &errors, exposure, &pictures, &format!("rules: single N = {n} (top),\ninterleaved {m} x {n} (bottom)"))?;
+    // The rule pictures' maps, without their legend strips.
+    let map_h = ow / 2;
+    let pictures = [(ow, map_h, &single_px[..ow * map_h]), (ow, map_h, &inter_px[..ow * map_h])];
+    write_figure(&path("figure6.png"), &rows, &errors, exposure, &pictures, &format!("rules: single N = {n} (top),\ninterleaved {m} × {n} (bottom)"))?;
     let (cw, ch) = ((width / 16).max(1), (height / 16).max(1)); // write_figure's inset window
 
     md.push_str(&format!(
