@@ -73,7 +73,10 @@ pub fn run(a: ExportArgs) -> Result<()> {
     let text = export(&selection, a.target, &opts)?;
     write_export(&a.output, &text)?;
     if !a.quiet {
-        println!("wrote {} ({}): {}", a.output.display(), a.target, selection.describe());
+        // The map's name comes from the rule file: its control characters are shown escaped,
+        // never sent to the terminal.
+        let described: String = selection.describe().chars().map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() }).collect();
+        println!("wrote {} ({}): {described}", a.output.display(), a.target);
     }
     Ok(())
 }

@@ -18,9 +18,13 @@ pub fn list3(v: [f64; 3]) -> String {
     format!("[{}, {}, {}]", num(v[0]), num(v[1]), num(v[2]))
 }
 
-/// A JSON string literal (quotes included); every non-ASCII character is written as
-/// `\uXXXX`, so the result is plain ASCII.
-pub fn json_string(s: &str) -> String {
+/// A Python string literal (double quotes included) holding exactly `s`, in printable ASCII:
+/// `\\`, `\"`, `\n`, `\r`, `\t`, `\xHH` for the other C0 controls and DEL, `\uXXXX` /
+/// `\UXXXXXXXX` for every non-ASCII character (Python Language Reference, 2.4.1 "String and
+/// Bytes literals": these escapes mean the same in every Python 3). The result never
+/// contains a line break, a quote it does not escape, or a backslash that starts anything
+/// but one of these escapes, so it cannot end early or open a docstring.
+pub fn py_string(s: &str) -> String {
     let mut out = String::with_capacity(s.len() + 2);
     out.push('"');
     for ch in s.chars() {
@@ -30,12 +34,31 @@ pub fn json_string(s: &str) -> String {
             '\n' => out.push_str("\\n"),
             '\r' => out.push_str("\\r"),
             '\t' => out.push_str("\\t"),
-            c if (c as u32) < 0x20 || (c as u32) > 0x7e => {
-                let mut buf = [0u16; 2];
-                for unit in c.encode_utf16(&mut buf) {
-                    out.push_str(&format!("\\u{unit:04x}"));
-                }
-            }
+            c if (c as u32) < 0x20 || c as u32 == 0x7f => out.push_str(&format!("\\x{:02x}", c as u32)),
+            c if (c as u32) <= 0x7e => out.push(c),
+            c if (c as u32) <= 0xffff => out.push_str(&format!("\\u{:04x}", c as u32)),
+            c => out.push_str(&format!("\\U{:08x}", c as u32)),
+        }
+    }
+    out.push('"');
+    out
+}
+
+/// A USDA double-quoted string literal holding exactly `s` (UTF-8 kept as it is; a `.usda`
+/// layer is UTF-8). OpenUSD's text parser (`pxr/usd/sdf/textFileFormat.lex` / PEGTL grammar,
+/// `Sdf_EvalQuotedString` with `TfEscapeStringReplaceChar`, pxr/base/tf/stringUtils.cpp)
+/// allows no line break inside a one-line string and knows `\\ \" \a \b \f \n \r \t \v`,
+/// `\xH..` (hex of any length in older releases, so never used here) and up to three octal
+/// digits: `\\` and `\"` are escaped, and every other control character (C0, DEL) is written
+/// as exactly three octal digits, `\ooo`, which no following character can extend.
+pub fn usd_string(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + 2);
+    out.push('"');
+    for ch in s.chars() {
+        match ch {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if (c as u32) < 0x20 || c as u32 == 0x7f => out.push_str(&format!("\\{:03o}", c as u32)),
             c => out.push(c),
         }
     }
@@ -71,10 +94,9 @@ mod tests {
 
     #[test]
     fn escaping() {
-        assert_eq!(json_string("a\"b\\c\u{e9}\u{1F600}"), "\"a\\\"b\\\\c\\u00e9\\ud83d\\ude00\"");
-        let parsed: String = serde_json::from_str(&json_string("a\"b\\c\u{e9}\u{1F600}\n")).unwrap();
-        assert_eq!(parsed, "a\"b\\c\u{e9}\u{1F600}\n");
         assert_eq!(comment("x--y\n\u{e9}---"), "x- -y ?- - -");
         assert!(!comment("a---b").contains("--"));
+        assert_eq!(py_string("a\"\"\"b\\\n\u{0}\u{e9}\u{2028}\u{1F600}'"), "\"a\\\"\\\"\\\"b\\\\\\n\\x00\\u00e9\\u2028\\U0001f600'\"");
+        assert_eq!(usd_string("a\"b\\c\n\u{0}7\u{e9}"), "\"a\\\"b\\\\c\\012\\0007\u{e9}\"");
     }
 }
