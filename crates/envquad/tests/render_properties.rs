@@ -192,24 +192,45 @@ fn degenerate_and_nan_triangles_are_skipped_and_counted() {
 }
 
 #[test]
-fn a_mesh_of_only_non_finite_or_overflowing_triangles_is_refused() {
+fn a_mesh_of_only_non_finite_triangles_is_refused() {
     let tri = |p: [Vec3; 3]| TriangleMesh { positions: p.to_vec(), triangles: vec![[0, 1, 2]] };
     let nan = tri([Vec3::new(f64::NAN, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0)]);
-    // Finite in f64, but beyond single precision (a scene's scale = 1e300): overflowing, not degenerate.
-    let huge = tri([Vec3::new(0.0, 0.0, 0.0), Vec3::new(1e300, 0.0, 0.0), Vec3::new(0.0, 1e300, 0.0)]);
-    for (name, mesh) in [("nan.obj", nan), ("huge.obj", huge)] {
+    let inf = tri([Vec3::new(0.0, 0.0, 0.0), Vec3::new(f64::INFINITY, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0)]);
+    for (name, mesh) in [("nan.obj", nan), ("inf.obj", inf)] {
         let mut scene = occluder_scene(4, 3);
         scene.meshes.push(MeshInstance { name: name.into(), mesh, albedo: [0.5; 3], smooth_normals: true });
         let e = SceneAccel::build(&scene).err().expect("refused").to_string();
         assert!(e.starts_with(&format!("{name}: none of its 1 triangle(s) can be rendered: non-finite or overflowing")), "{e}");
     }
-    // Beside a usable triangle the overflowing one is skipped and counted as non-finite.
+}
+
+#[test]
+fn a_vertex_beyond_the_coordinate_bound_is_refused_by_name() {
+    // Finite, but too large for the BVH's single precision (2e38: obvhs's wide-BVH conversion
+    // indexed out of bounds) or for the camera's arithmetic (1e300): refused, naming the
+    // mesh, the vertex and the value, whether or not a usable triangle is beside it.
+    for (value, axis) in [(2e38, 2), (1e300, 0), (-1.5e12, 1)] {
+        let mut far = [0.0; 3];
+        far[axis] = value;
+        let mesh = TriangleMesh {
+            positions: vec![Vec3::new(0.0, 0.5, 0.0), Vec3::new(0.5, 0.5, 0.0), Vec3::new(0.0, 0.5, 0.5), Vec3::from_array(far)],
+            triangles: vec![[0, 1, 2], [0, 1, 3]],
+        };
+        let mut scene = occluder_scene(4, 3);
+        scene.meshes.push(MeshInstance { name: "far.obj".into(), mesh: mesh.clone(), albedo: [0.5; 3], smooth_normals: true });
+        let e = SceneAccel::build(&scene).err().expect("refused").to_string();
+        let want = format!("far.obj: vertex 3 (0-based) at ({:?}, {:?}, {:?}) has {} = {value:e}, beyond the 1e12 in magnitude", far[0], far[1], far[2], ["x", "y", "z"][axis]);
+        assert!(e.starts_with(&want), "{e}");
+        let e = envquad::scene::Scene::framed(mesh, "far.obj", &Default::default()).err().expect("refused").to_string();
+        assert!(e.starts_with(&want), "{e}");
+    }
+    // At the bound itself the mesh renders, and an unused far vertex does not matter.
     let mesh = TriangleMesh {
-        positions: vec![Vec3::new(0.0, 0.5, 0.0), Vec3::new(0.5, 0.5, 0.0), Vec3::new(0.0, 0.5, 0.5), Vec3::new(1e300, 0.0, 0.0)],
-        triangles: vec![[0, 1, 2], [0, 1, 3]],
+        positions: vec![Vec3::new(0.0, 0.5, 0.0), Vec3::new(0.5, 0.5, 0.0), Vec3::new(0.0, 0.5, envquad::scene::MAX_COORDINATE), Vec3::new(1e300, 0.0, 0.0)],
+        triangles: vec![[0, 1, 2]],
     };
     let mut scene = occluder_scene(4, 3);
-    scene.meshes.push(MeshInstance { name: "mixed".into(), mesh, albedo: [0.5; 3], smooth_normals: true });
+    scene.meshes.push(MeshInstance { name: "edge.obj".into(), mesh, albedo: [0.5; 3], smooth_normals: true });
     let st = SceneAccel::build(&scene).unwrap().stats();
-    assert_eq!((st.skipped_nonfinite, st.skipped_degenerate), (1, 0), "{st:?}");
+    assert_eq!(st.skipped_nonfinite, 0, "{st:?}");
 }

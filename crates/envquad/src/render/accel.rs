@@ -116,11 +116,13 @@ impl SceneAccel {
     /// Builds the BVH over all meshes of `scene`.
     ///
     /// Errors: [`Error::InvalidInput`] naming the mesh when a triangle has a vertex index
-    /// out of range ([`crate::scene::TriangleMesh::check_indices`]) or when none of a mesh's
+    /// out of range ([`crate::scene::TriangleMesh::check_indices`]), a vertex beyond
+    /// [`crate::scene::MAX_COORDINATE`] ([`crate::scene::TriangleMesh::check_extent`]) or when none of a mesh's
     /// triangles can be rendered.
     pub fn build(scene: &Scene) -> Result<SceneAccel> {
         for inst in &scene.meshes {
             inst.mesh.check_indices(&inst.name)?;
+            inst.mesh.check_extent(&inst.name)?;
         }
         let t0 = std::time::Instant::now();
         let mut positions = Vec::new();

@@ -46,10 +46,11 @@ impl Scene {
     /// touching the bottom of its bounding box, seen from a 3/4 view that fits the
     /// bounding sphere of the box into the image with a small margin.
     ///
-    /// Errors: [`Error::InvalidInput`] for a mesh with a vertex index out of range, without a
-    /// finite vertex or of zero size.
+    /// Errors: [`Error::InvalidInput`] for a mesh with a vertex index out of range, a vertex
+    /// beyond [`super::MAX_COORDINATE`], without a finite vertex or of zero size.
     pub fn framed(mesh: TriangleMesh, name: &str, opts: &FramingOptions) -> Result<Scene> {
         mesh.check_indices(name)?;
+        mesh.check_extent(name)?;
         let (lo, hi) = mesh.bounds().ok_or_else(|| Error::invalid_input(name, "the mesh has no finite vertex to frame"))?;
         let centre = (lo + hi) * 0.5;
         let radius = 0.5 * (hi - lo).length();

@@ -5,6 +5,15 @@ use crate::error::{Error, Result};
 use crate::sphere::Vec3;
 use std::path::Path;
 
+/// The largest coordinate magnitude (world units, after any transform) of a vertex that
+/// envquad renders: [`TriangleMesh::check_extent`] refuses larger finite ones. The BVH works in
+/// single precision (`f32`, largest 3.4e38) and sums surface areas (squares of extents) over
+/// millions of nodes; the camera squares distances in `f64`. At 1e12 a box's surface area is
+/// at most ~2.4e25 and a sum of 1e8 of them ~2.4e33, far inside `f32`: a unit triangle beside
+/// a vertex at 2e38 made obvhs's wide-BVH conversion index out of bounds, one at 1e300
+/// overflowed the framing camera.
+pub const MAX_COORDINATE: f64 = 1e12;
+
 /// An indexed triangle mesh: vertex positions and triangles of vertex indices.
 ///
 /// Polygons of the source file are already fan-triangulated. Triangles may be degenerate
@@ -41,6 +50,31 @@ impl TriangleMesh {
         Err(Error::invalid_input(
             name,
             format!("triangle {k} {t:?} uses vertex {i}, but the mesh has {n} vertices ({bad} triangle{} with an index out of range)", if bad == 1 { "" } else { "s" }),
+        ))
+    }
+
+    /// Refuses a vertex that some triangle uses whose coordinate is finite but larger in
+    /// magnitude than [`MAX_COORDINATE`]: an [`Error::InvalidInput`] about `name` naming the
+    /// first such vertex (its 0-based index in the file's vertex list), its position and the
+    /// coordinate. NaN and infinite vertices pass: their triangles are skipped and counted.
+    /// [`crate::render::SceneAccel::build`] and [`crate::scene::Scene::framed`] call it.
+    pub fn check_extent(&self, name: &str) -> Result<()> {
+        let mut used = vec![false; self.positions.len()];
+        for t in self.valid_triangles() {
+            for &i in t {
+                used[i as usize] = true;
+            }
+        }
+        let too_big = |v: f64| v.is_finite() && v.abs() > MAX_COORDINATE;
+        let found = self.positions.iter().enumerate().find(|&(i, p)| used[i] && p.to_array().into_iter().any(too_big));
+        let Some((i, p)) = found else { return Ok(()) };
+        let (axis, value) = ["x", "y", "z"].into_iter().zip(p.to_array()).find(|&(_, v)| too_big(v)).expect("a coordinate is too big");
+        Err(Error::invalid_input(
+            name,
+            format!(
+                "vertex {i} (0-based) at ({:?}, {:?}, {:?}) has {axis} = {value:e}, beyond the {MAX_COORDINATE:e} in magnitude that envquad can render (its BVH is single precision and squares extents; scale the mesh down)",
+                p.x, p.y, p.z
+            ),
         ))
     }
 

@@ -24,7 +24,7 @@ mod transform;
 pub use camera::{Camera, CameraRays};
 pub use file::{EnvironmentDesc, MeshDesc, RenderDefaults, SceneDescription};
 pub use framing::FramingOptions;
-pub use mesh::{load_mesh, parse_mesh_bytes, TriangleMesh};
+pub use mesh::{load_mesh, parse_mesh_bytes, TriangleMesh, MAX_COORDINATE};
 pub use obj::parse_obj;
 pub use ply::parse_ply;
 pub use transform::Transform;
