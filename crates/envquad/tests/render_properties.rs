@@ -234,3 +234,30 @@ fn a_vertex_beyond_the_coordinate_bound_is_refused_by_name() {
     let st = SceneAccel::build(&scene).unwrap().stats();
     assert_eq!(st.skipped_nonfinite, 0, "{st:?}");
 }
+
+#[test]
+fn meshes_of_any_shape_build_their_bvh_in_n_log_n() {
+    // PLOC (obvhs's builder) took O(n²) where merge costs tie: 30 000 copies of one triangle
+    // took 27 s, 100 000 triangles in a row along x and a 6-million-vertex fan over a minute.
+    // The work of the binned-SAH build is counted, not timed.
+    let n = 30_000usize;
+    let copies = TriangleMesh { positions: vec![Vec3::new(0.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0)], triangles: vec![[0, 1, 2]; n] };
+    let row = TriangleMesh {
+        positions: (0..n).flat_map(|i| [Vec3::new(i as f64, 0.0, 0.0), Vec3::new(i as f64 + 0.5, 0.0, 0.0), Vec3::new(i as f64, 0.5, 0.0)]).collect(),
+        triangles: (0..n as u32).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect(),
+    };
+    let fan_positions: Vec<Vec3> = (0..n + 2).map(|i| { let a = std::f64::consts::TAU * i as f64 / (n + 2) as f64; Vec3::new(a.cos(), a.sin(), 0.0) }).collect();
+    let mut fan_triangles = Vec::new();
+    for k in 1..n as u32 + 1 {
+        fan_triangles.push([0, k, k + 1]);
+    }
+    let fan = TriangleMesh { positions: fan_positions, triangles: fan_triangles };
+    for (name, mesh) in [("copies", copies), ("row", row), ("fan", fan)] {
+        let mut scene = occluder_scene(4, 3);
+        scene.meshes = vec![MeshInstance { name: name.into(), mesh, albedo: [0.5; 3], smooth_normals: false }];
+        let st = SceneAccel::build(&scene).unwrap().stats();
+        assert_eq!(st.triangles_used, n, "{name}: {st:?}");
+        let bound = n as f64 * ((n as f64).log2() + 4.0);
+        assert!((st.bvh_primitive_visits as f64) <= bound, "{name}: {} visits > n (log2 n + 4) = {bound}", st.bvh_primitive_visits);
+    }
+}

@@ -1,5 +1,6 @@
 //! Ray queries against a [`Scene`]: its triangles in one compressed wide BVH (obvhs's
-//! `CwBvh`, built with PLOC and reinsertion) and its ground plane intersected analytically.
+//! `CwBvh`, converted from the binned-SAH binary BVH of [`super::bvh_build`], which builds in
+//! `O(n log n)` for meshes of any shape) and its ground plane intersected analytically.
 //!
 //! Closest-hit queries serve eye rays; shadow rays are any-hit queries that end at the
 //! first hit (`CwBvh::ray_traverse_miss`). Triangles that are degenerate (zero area in
@@ -10,11 +11,10 @@ use crate::error::{Error, Result};
 use crate::scene::{GroundPlane, Scene};
 use crate::sphere::Vec3;
 use glam::Vec3A;
-use obvhs::cwbvh::{builder::build_cwbvh_from_tris, CwBvh};
+use obvhs::cwbvh::{bvh2_to_cwbvh::bvh2_to_cwbvh, CwBvh};
 use obvhs::ray::{Ray, RayHit};
 use obvhs::rt_triangle::RtTriangle;
 use obvhs::triangle::Triangle;
-use obvhs::BvhBuildParams;
 
 /// What building the acceleration structure found.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
@@ -29,6 +29,9 @@ pub struct AccelStats {
     pub skipped_nonfinite: usize,
     /// Seconds spent building the BVH.
     pub build_seconds: f64,
+    /// The binary BVH build's work: Σ over its inner nodes of their triangle count
+    /// ([`super::bvh_build::BuildWork`]), at most `n (48 + log2 n)` for `n` triangles.
+    pub bvh_primitive_visits: u64,
 }
 
 /// A surface point found by [`SceneAccel::intersect`].
@@ -169,7 +172,11 @@ impl SceneAccel {
                     Triangle { v0: a, v1: b, v2: c }
                 })
                 .collect();
-            let bvh = build_cwbvh_from_tris(&input, BvhBuildParams::medium_build(), &mut std::time::Duration::default());
+            let boxes: Vec<_> = input.iter().map(Triangle::aabb).collect();
+            let (bvh2, work) = super::bvh_build::build_bvh2(&boxes);
+            stats.bvh_primitive_visits = work.primitive_visits;
+            // Up to 3 triangles per wide leaf, children ordered for traversal (obvhs's defaults).
+            let bvh = bvh2_to_cwbvh(&bvh2, 3, true, false);
             let tris = bvh.primitive_indices.iter().map(|&i| RtTriangle::from(&input[i as usize])).collect();
             let ordered = bvh.primitive_indices.iter().map(|&i| faces[i as usize]).collect();
             (Some(bvh), tris, ordered)

@@ -1,7 +1,7 @@
 //! Rendering diffuse objects lit by an environment map, with shadows: the comparison of
 //! Kollig & Keller's §4.3 and Figure 6.
 //!
-//! - [`SceneAccel`] (`accel.rs`): the scene's triangles in a BVH (obvhs) and its ground
+//! - [`SceneAccel`] (`accel.rs`): the scene's triangles in a BVH (built by `bvh_build.rs`, traversed by obvhs) and its ground
 //!   plane; closest-hit eye rays, any-hit shadow rays.
 //! - [`lighting`]: the [`DirectLighting`] interface and its estimators — quadrature rules
 //!   (single, randomly perturbed §4.1, interleaved §4.2) and randomized quasi-Monte Carlo
@@ -39,6 +39,7 @@
 //! ```
 
 mod accel;
+pub mod bvh_build;
 pub mod compare;
 pub mod figure;
 mod integrator;
