@@ -1,7 +1,7 @@
 //! `envquad export RULE --to TARGET -o FILE`: a rule as lights for another tool.
 
 use clap::Args;
-use envquad::export::{export, read_rule_or_embedded, select_lights, write_export, ExportOptions, RuleChoice, Target};
+use envquad::export::{export_to_file, read_rule_or_embedded, select_lights, ExportOptions, RuleChoice, Target};
 use envquad::sphere::{UpAxis, WorldFromEnv};
 use envquad::{Error, Result};
 use std::path::PathBuf;
@@ -70,8 +70,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
             Error::InvalidArgument(m) => Error::invalid_argument(format!("{m} in {}", a.rule.display())),
             other => other,
         })?;
-    let text = export(&selection, a.target, &opts)?;
-    write_export(&a.output, &text)?;
+    export_to_file(&a.output, &selection, a.target, &opts)?;
     if !a.quiet {
         // The map's name comes from the rule file: its control characters are shown escaped,
         // never sent to the terminal.

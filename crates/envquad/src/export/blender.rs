@@ -22,16 +22,15 @@
 //! World's Environment Texture.
 
 use super::frame::quat_from_z_to;
-use super::text::{list3, num, py_string};
+use super::text::{Sink, list3, num, py_string};
 use super::{ExportOptions, Selection};
 
 /// The name of the collection the script creates.
 pub const COLLECTION: &str = "envquad lights";
 
 /// The Blender Python script.
-pub fn script(sel: &Selection, opts: &ExportOptions) -> String {
+pub fn script(sel: &Selection, opts: &ExportOptions, s: &mut Sink) {
     let frame = super::frame::BLENDER;
-    let mut s = String::new();
     // The docstring is fixed text: what comes from the rule file (its map's name, which can
     // hold any character) is only ever written as a Python string literal, DESCRIPTION.
     s.push_str(
@@ -131,5 +130,4 @@ if __name__ == "__main__":
     create()
 "#,
     );
-    s
 }

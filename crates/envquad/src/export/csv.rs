@@ -5,15 +5,14 @@
 //! (map units × sr), its Rec. 709 luminance, the cell's solid angle and the cone half-angle.
 //! Numbers are written in the shortest form that reads back to the same `f64`.
 
-use super::text::num;
+use super::text::{num, Sink};
 use super::Selection;
 
 /// The header row.
 pub const HEADER: &str = "rule,light,x,y,z,r,g,b,luminance,solid_angle_sr,cone_angle_deg";
 
 /// The CSV text: [`HEADER`], then one row per light.
-pub fn table(sel: &Selection) -> String {
-    let mut s = String::with_capacity(64 * (sel.lights.len() + 1));
+pub fn table(sel: &Selection, s: &mut Sink) {
     s.push_str(HEADER);
     s.push('\n');
     for l in &sel.lights {
@@ -34,5 +33,4 @@ pub fn table(sel: &Selection) -> String {
         s.push_str(&row.join(","));
         s.push('\n');
     }
-    s
 }

@@ -17,50 +17,56 @@
 //!   radiometric map in W/(m²·sr).
 
 use super::frame::quat_from_z_to;
+use super::text::Sink;
 use super::{ExportOptions, Selection};
-use serde_json::{json, Value};
+use serde_json::json;
 
-/// The glTF JSON text (`.gltf`, no buffers).
-pub fn document(sel: &Selection, opts: &ExportOptions) -> String {
+/// The glTF JSON text (`.gltf`, no buffers), one light and one node per line, written as it
+/// is made (a 400 000-light document is never a JSON value in memory).
+pub fn document(sel: &Selection, opts: &ExportOptions, s: &mut Sink) {
     let frame = super::frame::GLTF;
-    let mut lights = Vec::with_capacity(sel.lights.len());
-    let mut nodes = vec![Value::Null];
+    let n = sel.lights.len();
+    let asset = json!({
+        "version": "2.0",
+        "generator": opts.generator,
+        "extras": {
+            "envquad": sel.describe(),
+            "frame": "glTF viewers' lat-long placement (image centre +X, +Y up): envquad (x, y, z) -> (z, y, -x)",
+            "lux_per_unit": opts.lux_per_unit,
+            "intensity": "intensity = lux_per_unit * max(B), color = B / max(B); B = rule weight, map units x sr",
+        },
+    });
+    s.push_str("{\n\"asset\": ");
+    s.json(&asset);
+    s.push_str(",\n\"extensionsUsed\": [\"KHR_lights_punctual\"],\n\"extensions\": {\"KHR_lights_punctual\": {\"lights\": [\n");
     for (i, l) in sel.lights.iter().enumerate() {
         let d = frame.to_tool(l.direction);
         let (c, strength) = l.colour_strength();
-        let name = format!("envquad_{i:04}");
-        lights.push(json!({
+        s.json(&json!({
             "type": "directional",
-            "name": name,
+            "name": format!("envquad_{i:04}"),
             "color": c,
             "intensity": strength * opts.lux_per_unit,
             "extras": { "rule": l.rule, "light": l.index, "weight_rgb": l.weight_rgb, "direction_to_light": d.to_array() },
         }));
-        nodes.push(json!({
-            "name": name,
+        s.push_str(if i + 1 < n { ",\n" } else { "\n" });
+    }
+    s.push_str("]}},\n\"scene\": 0,\n\"scenes\": [{\"name\": \"envquad lights\", \"nodes\": [0]}],\n\"nodes\": [\n{\"name\": \"envquad lights\", \"children\": [");
+    for i in 1..=n {
+        s.push_str(&i.to_string());
+        if i < n {
+            s.push(',');
+        }
+    }
+    s.push_str("]}");
+    for (i, l) in sel.lights.iter().enumerate() {
+        let d = frame.to_tool(l.direction);
+        s.push_str(",\n");
+        s.json(&json!({
+            "name": format!("envquad_{i:04}"),
             "rotation": quat_from_z_to(d),
             "extensions": { "KHR_lights_punctual": { "light": i } },
         }));
     }
-    nodes[0] = json!({ "name": "envquad lights", "children": (1..=sel.lights.len()).collect::<Vec<_>>() });
-    let doc = json!({
-        "asset": {
-            "version": "2.0",
-            "generator": opts.generator,
-            "extras": {
-                "envquad": sel.describe(),
-                "frame": "glTF viewers' lat-long placement (image centre +X, +Y up): envquad (x, y, z) -> (z, y, -x)",
-                "lux_per_unit": opts.lux_per_unit,
-                "intensity": "intensity = lux_per_unit * max(B), color = B / max(B); B = rule weight, map units x sr",
-            },
-        },
-        "extensionsUsed": ["KHR_lights_punctual"],
-        "extensions": { "KHR_lights_punctual": { "lights": lights } },
-        "scene": 0,
-        "scenes": [ { "name": "envquad lights", "nodes": [0] } ],
-        "nodes": nodes,
-    });
-    let mut s = serde_json::to_string_pretty(&doc).expect("glTF JSON serializes");
-    s.push('\n');
-    s
+    s.push_str("\n]\n}\n");
 }

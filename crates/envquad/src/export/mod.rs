@@ -5,7 +5,8 @@
 //! directions its own way. [`frame`] writes every tool's mapping down with the place in that
 //! tool's source where it is defined, as a constant matrix, so that an exported light points
 //! at the same pixel of the same map that the tool shows as its environment. One file per
-//! target turns a [`Selection`] into the file's text (plain data in, a string out):
+//! target writes a [`Selection`] as the file's text to a [`Sink`], line by line (plain data in,
+//! text out, never the whole file in memory):
 //! [`mitsuba`], [`pbrt`], [`blender`], [`usd`], [`gltf`], [`threejs`], [`csv`].
 //! `docs/EXPORTS.md` documents every format, its units and how to load it next to the map.
 //!
@@ -40,6 +41,8 @@ pub mod threejs;
 pub mod usd;
 
 mod text;
+
+pub use text::Sink;
 
 pub use embed::{embed_rule, embedded_rule_exr_bytes, read_embedded_rule, read_embedded_rule_bytes, read_rule_or_embedded, EMBED_ATTRIBUTE};
 
@@ -380,13 +383,35 @@ impl ExportOptions {
     }
 }
 
-/// The text of `selection` as a `target` file.
+/// The text of `selection` as a `target` file ([`export_to`] into a string).
 ///
 /// Errors: [`Error::InvalidArgument`] for bad options or no lights; [`Error::InvalidInput`]
 /// about "selection" when a light or the total holds a number the output cannot (NaN,
 /// infinite, a zero direction, a negative weight: possible in a [`Selection`] made in memory,
 /// never in one from [`select_lights`]).
 pub fn export(selection: &Selection, target: Target, opts: &ExportOptions) -> Result<String> {
+    check_exportable(selection, opts)?;
+    let mut bytes = Vec::new();
+    write_target(selection, target, opts, &mut bytes).expect("writing to memory cannot fail");
+    Ok(String::from_utf8(bytes).expect("exports are UTF-8"))
+}
+
+/// Writes `selection` as a `target` file to `w` as it is made, line by line: memory stays at
+/// the selection's, whatever the number of lights. Errors as [`export`]'s, and [`Error::Io`]
+/// about "export" when `w` fails.
+pub fn export_to(selection: &Selection, target: Target, opts: &ExportOptions, w: &mut dyn std::io::Write) -> Result<()> {
+    check_exportable(selection, opts)?;
+    write_target(selection, target, opts, w).map_err(|e| Error::io(Path::new("export"), e))
+}
+
+/// [`export_to`] a file at `path`, atomically (a temporary file, then a rename): a failed
+/// write leaves no partial file.
+pub fn export_to_file(path: &Path, selection: &Selection, target: Target, opts: &ExportOptions) -> Result<()> {
+    check_exportable(selection, opts)?;
+    crate::io::write_atomically(path, |w| write_target(selection, target, opts, w))
+}
+
+fn check_exportable(selection: &Selection, opts: &ExportOptions) -> Result<()> {
     opts.validate()?;
     if selection.lights.is_empty() {
         return Err(Error::invalid_argument("nothing to export: no lights selected"));
@@ -401,17 +426,25 @@ pub fn export(selection: &Selection, target: Target, opts: &ExportOptions) -> Re
             return Err(Error::invalid_input("selection", format!("{what} [{}, {}, {}] is not finite", t[0], t[1], t[2])));
         }
     }
-    Ok(match target {
-        Target::Mitsuba => mitsuba::xml(selection, opts),
-        Target::MitsubaPy => mitsuba::python(selection, opts),
-        Target::Pbrt => pbrt::distant_lights(selection, opts),
-        Target::Blender => blender::script(selection, opts),
-        Target::Usd => usd::layer(selection, opts),
-        Target::Gltf => gltf::document(selection, opts),
-        Target::Threejs => threejs::module(selection, opts),
-        Target::ThreejsJson => threejs::json(selection, opts),
-        Target::Csv => csv::table(selection),
-    })
+    Ok(())
+}
+
+fn write_target(selection: &Selection, target: Target, opts: &ExportOptions, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+    let mut buffered = std::io::BufWriter::with_capacity(1 << 16, w);
+    let mut s = Sink::new(&mut buffered);
+    match target {
+        Target::Mitsuba => mitsuba::xml(selection, opts, &mut s),
+        Target::MitsubaPy => mitsuba::python(selection, opts, &mut s),
+        Target::Pbrt => pbrt::distant_lights(selection, opts, &mut s),
+        Target::Blender => blender::script(selection, opts, &mut s),
+        Target::Usd => usd::layer(selection, opts, &mut s),
+        Target::Gltf => gltf::document(selection, opts, &mut s),
+        Target::Threejs => threejs::module(selection, opts, &mut s),
+        Target::ThreejsJson => threejs::json(selection, opts, &mut s),
+        Target::Csv => csv::table(selection, &mut s),
+    }
+    s.finish()?;
+    std::io::Write::flush(&mut buffered)
 }
 
 /// Writes `text` to `path` atomically (a temporary file, then a rename): a failed write

@@ -1,6 +1,45 @@
 //! Small text helpers shared by the exporters: numbers that read back bit for bit, and
 //! escaping for each syntax.
 
+/// Where an exporter writes its text: an [`std::io::Write`] (a file, or a `Vec<u8>` for
+/// [`super::export`]'s string), line by line, so that no export holds its whole output. The
+/// first write error is kept and every later write skipped; [`Sink::finish`] returns it.
+pub struct Sink<'a> {
+    w: &'a mut dyn std::io::Write,
+    error: Option<std::io::Error>,
+}
+
+impl<'a> Sink<'a> {
+    /// A sink writing to `w`.
+    pub fn new(w: &'a mut dyn std::io::Write) -> Sink<'a> {
+        Sink { w, error: None }
+    }
+    /// Writes `t`.
+    pub fn push_str(&mut self, t: &str) {
+        if self.error.is_none() {
+            if let Err(e) = self.w.write_all(t.as_bytes()) {
+                self.error = Some(e);
+            }
+        }
+    }
+    /// Writes `c`.
+    pub fn push(&mut self, c: char) {
+        self.push_str(c.encode_utf8(&mut [0u8; 4]));
+    }
+    /// Writes `v` as compact JSON.
+    pub fn json(&mut self, v: &impl serde::Serialize) {
+        if self.error.is_none() {
+            if let Err(e) = serde_json::to_writer(&mut *self.w, v) {
+                self.error = Some(e.into());
+            }
+        }
+    }
+    /// The first write error, if any.
+    pub fn finish(self) -> std::io::Result<()> {
+        self.error.map_or(Ok(()), Err)
+    }
+}
+
 /// `x` in the shortest form that parses back to the same `f64` (Rust's `{:?}`: `1.0`,
 /// `0.25`, `1e-7`), valid in JSON, XML attributes, Python, pbrt and USD. Non-finite values
 /// never reach the exporters (rule files are validated on read, and [`super::select_lights`]

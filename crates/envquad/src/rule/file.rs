@@ -81,50 +81,56 @@ pub fn rule_from_json(text: &str, name: &Path) -> Result<RuleSet> {
 
 /// [`rule_from_json`]'s work, with the problem as a bare message (the embedded-rule reader
 /// adds where the rule came from).
+///
+/// The document is read in one pass into typed fields ([`RawDoc`]), and each rule is checked
+/// as it is read ([`RulesSeed`]): a light is turned into a [`Light`] (or refused, naming its
+/// JSON path) when its closing brace is read, and a rule whose light count differs from the
+/// first's stops the parse there. Memory is the rule's lights plus one light's JSON at a time:
+/// not a `serde_json::Value` tree of the whole file (which took 3.9 GB for an 84 MB file of
+/// empty rules before its first error).
 pub(crate) fn parse_rule_document(text: &str) -> std::result::Result<RuleSet, String> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let doc: Value = serde_json::from_str(text).map_err(|e| format!("not valid JSON, so not a rule file: {e}"))?;
-    let obj = doc.as_object().ok_or("not a JSON object")?;
-    let format = obj.get("format").and_then(Value::as_str).ok_or("missing field 'format'")?;
+    let doc: RawDoc = serde_json::from_str(text).map_err(|e| match e.classify() {
+        // Our own checks, raised inside the parse: their message, where they stopped it.
+        serde_json::error::Category::Data if e.to_string().starts_with(OWN) => e.to_string()[OWN.len()..].to_string(),
+        serde_json::error::Category::Data => format!("not a rule file: {e}"),
+        _ => format!("not valid JSON, so not a rule file: {e}"),
+    })?;
+    let format = doc.format.as_ref().ok_or("missing field 'format'")?;
+    let format = format.as_str().ok_or("missing field 'format'")?;
     if format != FORMAT_NAME {
         return Err(format!("'format' is '{format}', expected '{FORMAT_NAME}'"));
     }
-    let version = obj.get("version").ok_or("missing field 'version'")?;
+    let version = doc.version.as_ref().ok_or("missing field 'version'")?;
     let version = version.as_u64().ok_or("'version' is not an integer")?;
     if version != FORMAT_VERSION {
         return Err(format!("unsupported version {version} (this envquad reads version {FORMAT_VERSION})"));
     }
-    let source: RuleSource = serde_json::from_value(obj.get("source").ok_or("missing field 'source'")?.clone())
-        .map_err(|e| format!("bad 'source': {e}"))?;
+    let source: RuleSource = serde_json::from_value(doc.source.ok_or("missing field 'source'")?).map_err(|e| format!("bad 'source': {e}"))?;
     check_source(&source)?;
-    let method = obj.get("method").and_then(Value::as_object).ok_or("missing or non-object field 'method'")?.clone();
+    let method = match doc.method {
+        Some(Value::Object(m)) => m,
+        _ => return Err("missing or non-object field 'method'".into()),
+    };
     check_method_name(&method)?;
-    let total_rgb = rgb(obj.get("total").ok_or("missing field 'total'")?, "total")?;
+    let total_rgb = rgb(doc.total.as_ref().ok_or("missing field 'total'")?, "total")?;
     if total_rgb.iter().any(|&t| t < 0.0) {
         return Err(format!("total: negative {total_rgb:?}"));
     }
-    let rules_v = obj.get("rules").and_then(Value::as_array).ok_or("missing or non-array field 'rules'")?;
-    if rules_v.is_empty() {
+    let rules = doc.rules.ok_or("missing or non-array field 'rules'")?.0;
+    if rules.is_empty() {
         return Err("'rules' is empty".into());
     }
-    let mut rules = Vec::with_capacity(rules_v.len());
-    for (j, r) in rules_v.iter().enumerate() {
-        rules.push(parse_rule(r, &format!("rules[{j}]"))?);
-    }
     let n = rules[0].lights.len();
-    if let Some(j) = rules.iter().position(|r| r.lights.len() != n) {
-        return Err(format!("rules[{j}] has {} lights, rules[0] has {n}", rules[j].lights.len()));
-    }
-    let composite = match obj.get("composite") {
-        None | Some(Value::Null) => None,
-        Some(c) => {
-            let c = parse_rule(c, "composite")?;
-            if c.lights.len() != n * rules.len() {
-                return Err(format!("'composite' has {} lights, expected M*N = {}", c.lights.len(), n * rules.len()));
-            }
-            Some(c)
-        }
+    let composite = match doc.composite {
+        None => None,
+        Some(RawComposite(c)) => c,
     };
+    if let Some(c) = &composite {
+        if c.lights.len() != n * rules.len() {
+            return Err(format!("'composite' has {} lights, expected M*N = {}", c.lights.len(), n * rules.len()));
+        }
+    }
     check_method_counts(&method, n, rules.len())?;
     check_regions(&method, n)?;
     for (j, r) in rules.iter().enumerate() {
@@ -133,8 +139,196 @@ pub(crate) fn parse_rule_document(text: &str) -> std::result::Result<RuleSet, St
     if let Some(c) = &composite {
         check_sum(c, total_rgb, "composite")?;
     }
-    let stats = obj.get("stats").and_then(Value::as_object).cloned().unwrap_or_default();
+    let stats = match doc.stats {
+        Some(Value::Object(m)) => m,
+        _ => Map::new(),
+    };
     Ok(RuleSet { source, method, total_rgb, rules, composite, stats })
+}
+
+/// The prefix that marks a check of ours raised inside the parse (as a serde custom error).
+const OWN: &str = "envquad: ";
+
+fn own<E: serde::de::Error>(m: String) -> E {
+    E::custom(format!("{OWN}{m}"))
+}
+
+/// The top level of a rule file: the small fields as JSON values, the rules typed.
+#[derive(serde::Deserialize)]
+struct RawDoc {
+    format: Option<Value>,
+    version: Option<Value>,
+    source: Option<Value>,
+    method: Option<Value>,
+    total: Option<Value>,
+    rules: Option<RawRules>,
+    composite: Option<RawComposite>,
+    stats: Option<Value>,
+}
+
+/// One light as written: each field kept as JSON until [`light_from_raw`] checks it.
+#[derive(serde::Deserialize)]
+struct RawLight {
+    direction: Option<Value>,
+    weight: Option<Value>,
+    solid_angle: Option<Value>,
+    cone_angle_deg: Option<Value>,
+}
+
+/// `rules`: an array of rules, each checked when read, all with the first one's light count.
+struct RawRules(Vec<Rule>);
+
+impl<'de> serde::Deserialize<'de> for RawRules {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = RawRules;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("an array of rules")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> std::result::Result<RawRules, A::Error> {
+                let mut rules: Vec<Rule> = Vec::new();
+                while let Some(r) = seq.next_element_seed(RuleSeed { what: format!("rules[{}]", rules.len()) })? {
+                    if let Some(first) = rules.first() {
+                        if r.lights.len() != first.lights.len() {
+                            return Err(own(format!("rules[{}] has {} lights, rules[0] has {}", rules.len(), r.lights.len(), first.lights.len())));
+                        }
+                    }
+                    rules.push(r);
+                }
+                Ok(RawRules(rules))
+            }
+            fn visit_unit<E: serde::de::Error>(self) -> std::result::Result<RawRules, E> {
+                Err(own("missing or non-array field 'rules'".into()))
+            }
+        }
+        d.deserialize_any(V).map_err(|e: D::Error| {
+            let m = e.to_string();
+            if m.starts_with(OWN) { e } else if m.contains("invalid type") { own("missing or non-array field 'rules'".into()) } else { e }
+        })
+    }
+}
+
+/// `composite`: a rule, or `null` for none.
+struct RawComposite(Option<Rule>);
+
+impl<'de> serde::Deserialize<'de> for RawComposite {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        serde::de::DeserializeSeed::deserialize(OptionalRule, d).map(RawComposite)
+    }
+}
+
+struct OptionalRule;
+
+impl<'de> serde::de::DeserializeSeed<'de> for OptionalRule {
+    type Value = Option<Rule>;
+    fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> std::result::Result<Option<Rule>, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Option<Rule>;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a rule or null")
+            }
+            fn visit_unit<E: serde::de::Error>(self) -> std::result::Result<Option<Rule>, E> {
+                Ok(None)
+            }
+            fn visit_none<E: serde::de::Error>(self) -> std::result::Result<Option<Rule>, E> {
+                Ok(None)
+            }
+            fn visit_some<D: serde::Deserializer<'de>>(self, d: D) -> std::result::Result<Option<Rule>, D::Error> {
+                serde::de::DeserializeSeed::deserialize(RuleSeed { what: "composite".into() }, d).map(Some)
+            }
+        }
+        d.deserialize_option(V)
+    }
+}
+
+/// One rule object, `what` naming it in errors (`rules[3]`, `composite`).
+struct RuleSeed {
+    what: String,
+}
+
+impl<'de> serde::de::DeserializeSeed<'de> for RuleSeed {
+    type Value = Rule;
+    fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> std::result::Result<Rule, D::Error> {
+        struct V(String);
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Rule;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a rule object")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> std::result::Result<Rule, A::Error> {
+                let mut lights = None;
+                while let Some(key) = map.next_key::<std::borrow::Cow<'de, str>>()? {
+                    if key == "lights" {
+                        lights = Some(map.next_value_seed(LightsSeed { what: self.0.clone() })?);
+                    } else {
+                        map.next_value::<serde::de::IgnoredAny>()?;
+                    }
+                }
+                let lights = lights.ok_or_else(|| own(format!("{}: missing or non-array field 'lights'", self.0)))?;
+                if lights.is_empty() {
+                    return Err(own(format!("{}: 'lights' is empty", self.0)));
+                }
+                Ok(Rule { lights })
+            }
+        }
+        let what = self.what.clone();
+        d.deserialize_any(V(self.what)).map_err(|e: D::Error| if e.to_string().starts_with(OWN) { e } else { own(format!("{what}: missing or non-array field 'lights'")) })
+    }
+}
+
+/// A rule's `lights` array, each light checked as it is read.
+struct LightsSeed {
+    what: String,
+}
+
+impl<'de> serde::de::DeserializeSeed<'de> for LightsSeed {
+    type Value = Vec<Light>;
+    fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> std::result::Result<Vec<Light>, D::Error> {
+        struct V(String);
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Vec<Light>;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("an array of lights")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> std::result::Result<Vec<Light>, A::Error> {
+                let mut out = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(1 << 16));
+                loop {
+                    let at = format!("{}.lights[{}]", self.0, out.len());
+                    let raw: Option<RawLight> = seq.next_element().map_err(|e: A::Error| if e.to_string().starts_with(OWN) { e } else { own(format!("{at}: {e}")) })?;
+                    match raw {
+                        Some(raw) => out.push(light_from_raw(raw, &at).map_err(own)?),
+                        None => return Ok(out),
+                    }
+                }
+            }
+        }
+        d.deserialize_seq(V(self.what))
+    }
+}
+
+/// A light's fields checked: a unit direction (to 1e-4; kept bit for bit within 1e-12 of unit
+/// length, normalized otherwise), non-negative finite weight, solid angle and cone angle.
+fn light_from_raw(l: RawLight, at: &str) -> std::result::Result<Light, String> {
+    let missing = |k: &str| format!("{at}: missing field '{k}'");
+    let d = rgb(l.direction.as_ref().ok_or_else(|| missing("direction"))?, &format!("{at}.direction"))?;
+    let direction = Vec3::from_array(d);
+    if (direction.length() - 1.0).abs() > 1e-4 {
+        return Err(format!("{at}: direction {d:?} is not a unit vector (length {})", direction.length()));
+    }
+    let weight_rgb = rgb(l.weight.as_ref().ok_or_else(|| missing("weight"))?, &format!("{at}.weight"))?;
+    if weight_rgb.iter().any(|&w| w < 0.0) {
+        return Err(format!("{at}: negative weight {weight_rgb:?}"));
+    }
+    let num = |v: &Option<Value>, k: &str| -> std::result::Result<f64, String> {
+        v.as_ref().ok_or_else(|| missing(k))?.as_f64().filter(|x| x.is_finite() && *x >= 0.0).ok_or(format!("{at}: '{k}' is not a non-negative number"))
+    };
+    // A direction written by envquad is a unit vector to rounding: kept bit for bit, so
+    // that its Voronoi cell, recomputed by `eval`, is the one its weight was integrated
+    // over (pixel centres on a bisector go by the last bit). Others are normalized.
+    let direction = if (direction.length() - 1.0).abs() <= 1e-12 { direction } else { direction.normalized() };
+    Ok(Light { direction, weight_rgb, solid_angle_sr: num(&l.solid_angle, "solid_angle")?, cone_angle_deg: num(&l.cone_angle_deg, "cone_angle_deg")? })
 }
 
 /// `source.up` is one of the two up axes, `source.projection` a projection envquad knows:
@@ -231,44 +425,6 @@ fn rgb(v: &Value, what: &str) -> std::result::Result<[f64; 3], String> {
         out[c] = a[c].as_f64().filter(|x| x.is_finite()).ok_or(format!("'{what}'[{c}] is not a finite number"))?;
     }
     Ok(out)
-}
-
-fn parse_rule(v: &Value, what: &str) -> std::result::Result<Rule, String> {
-    let lights = v
-        .get("lights")
-        .and_then(Value::as_array)
-        .ok_or(format!("{what}: missing or non-array field 'lights'"))?;
-    if lights.is_empty() {
-        return Err(format!("{what}: 'lights' is empty"));
-    }
-    let mut out = Vec::with_capacity(lights.len());
-    for (i, l) in lights.iter().enumerate() {
-        let at = format!("{what}.lights[{i}]");
-        let field = |k: &str| l.get(k).ok_or(format!("{at}: missing field '{k}'"));
-        let d = rgb(field("direction")?, &format!("{at}.direction"))?;
-        let direction = Vec3::from_array(d);
-        if (direction.length() - 1.0).abs() > 1e-4 {
-            return Err(format!("{at}: direction {d:?} is not a unit vector (length {})", direction.length()));
-        }
-        let weight_rgb = rgb(field("weight")?, &format!("{at}.weight"))?;
-        if weight_rgb.iter().any(|&w| w < 0.0) {
-            return Err(format!("{at}: negative weight {weight_rgb:?}"));
-        }
-        let num = |k: &str| -> std::result::Result<f64, String> {
-            field(k)?.as_f64().filter(|x| x.is_finite() && *x >= 0.0).ok_or(format!("{at}: '{k}' is not a non-negative number"))
-        };
-        // A direction written by envquad is a unit vector to rounding: kept bit for bit, so
-        // that its Voronoi cell, recomputed by `eval`, is the one its weight was integrated
-        // over (pixel centres on a bisector go by the last bit). Others are normalized.
-        let direction = if (direction.length() - 1.0).abs() <= 1e-12 { direction } else { direction.normalized() };
-        out.push(Light {
-            direction,
-            weight_rgb,
-            solid_angle_sr: num("solid_angle")?,
-            cone_angle_deg: num("cone_angle_deg")?,
-        });
-    }
-    Ok(Rule { lights: out })
 }
 
 #[cfg(test)]

@@ -1,0 +1,91 @@
+//! Peak heap memory of reading a rule file and exporting it: the reader checks each light as
+//! it parses (no `serde_json::Value` tree of the file: an 84 MB file of empty rules reached
+//! 3.9 GB before its error), and exports write line by line (a 400 000-light glTF peaked at
+//! 3.8 GB for a 330 MB file). One test, so that nothing else allocates while a peak is measured.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use envquad::export::{export_to_file, select_lights, ExportOptions, RuleChoice, Target};
+use envquad::rule::{read_rule_file, write_rule_file, Light, Rule, RuleSet, RuleSource};
+use envquad::sphere::{Vec3, WorldFromEnv};
+
+struct Counting;
+
+static NOW: AtomicUsize = AtomicUsize::new(0);
+static PEAK: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let p = unsafe { System.alloc(layout) };
+        if !p.is_null() {
+            let now = NOW.fetch_add(layout.size(), Ordering::SeqCst) + layout.size();
+            PEAK.fetch_max(now, Ordering::SeqCst);
+        }
+        p
+    }
+    unsafe fn dealloc(&self, p: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(p, layout) };
+        NOW.fetch_sub(layout.size(), Ordering::SeqCst);
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+fn peak_of<T>(f: impl FnOnce() -> T) -> (T, usize) {
+    let before = NOW.load(Ordering::SeqCst);
+    PEAK.store(before, Ordering::SeqCst);
+    let out = f();
+    (out, PEAK.load(Ordering::SeqCst) - before)
+}
+
+#[test]
+fn reading_and_exporting_a_rule_stay_near_the_rule_size() {
+    let n = 60_000;
+    let lights: Vec<Light> = (0..n)
+        .map(|i| {
+            let (z, a) = (-1.0 + 2.0 * (i as f64 + 0.5) / n as f64, i as f64 * 2.399963);
+            let r = (1.0 - z * z).sqrt();
+            Light { direction: Vec3::new(r * a.cos(), z, r * a.sin()), weight_rgb: [1.0 + (i % 7) as f64, 0.5, 0.25], solid_angle_sr: 4.0 * std::f64::consts::PI / n as f64, cone_angle_deg: 0.5 }
+        })
+        .collect();
+    let rule = Rule { lights };
+    let set = RuleSet {
+        source: RuleSource { file: "big.hdr".into(), projection: "latlong".into(), up: "y".into(), ..Default::default() },
+        method: serde_json::json!({"name": "incremental", "n": n}).as_object().unwrap().clone(),
+        total_rgb: rule.total_rgb(),
+        rules: vec![rule],
+        composite: None,
+        stats: Default::default(),
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("big.json");
+    write_rule_file(&path, &set).unwrap();
+    let file_bytes = std::fs::metadata(&path).unwrap().len() as usize;
+    let rule_bytes = n * std::mem::size_of::<Light>();
+
+    let (back, peak) = peak_of(|| read_rule_file(&path).unwrap());
+    assert_eq!(back, set);
+    // The file's text and the lights (a Vec grown by doubling: up to 2x), nothing per number.
+    assert!(peak <= file_bytes + 2 * rule_bytes + (1 << 20), "reading peaked at {peak} bytes for a {file_bytes}-byte file of {rule_bytes} bytes of lights");
+
+    let sel = select_lights(&back, RuleChoice::Default, &WorldFromEnv::default()).unwrap();
+    drop(back);
+    for target in Target::ALL {
+        let out = dir.path().join(format!("out.{}", target.extension()));
+        let ((), peak) = peak_of(|| export_to_file(&out, &sel, target, &ExportOptions::default()).unwrap());
+        let written = std::fs::metadata(&out).unwrap().len() as usize;
+        // A write buffer and one light's text at a time, whatever the file's size.
+        assert!(peak <= 1 << 20, "{target}: exporting peaked at {peak} bytes for a {written}-byte file");
+    }
+
+    // A file of empty rules is refused at its first one, without a tree of the rest.
+    let empty = dir.path().join("empty.json");
+    let body = vec!["{\"lights\": []}"; 200_000].join(",");
+    std::fs::write(&empty, format!("{{\"format\": \"envquad.rule\", \"version\": 1, \"rules\": [{body}]}}")).unwrap();
+    let empty_bytes = std::fs::metadata(&empty).unwrap().len() as usize;
+    let (e, peak) = peak_of(|| read_rule_file(&empty).unwrap_err().to_string());
+    assert!(e.contains("rules[0]: 'lights' is empty"), "{e}");
+    assert!(peak <= empty_bytes + (1 << 20), "refusing peaked at {peak} bytes for a {empty_bytes}-byte file");
+}
