@@ -146,9 +146,44 @@ fn create_temp_beside(path: &Path, target: &Path) -> Result<(PathBuf, File)> {
     let n = TEMP_COUNTER.fetch_add(1, Ordering::Relaxed);
     let mut temp_name = std::ffi::OsString::from(format!(".tmp-{}-{n}.", std::process::id()));
     temp_name.push(file_name);
-    let temp_path = parent_dir(target).join(temp_name);
+    let dir = parent_dir(target);
+    remove_stale_temporaries(&dir);
+    let temp_path = dir.join(temp_name);
     let file = OpenOptions::new().write(true).create_new(true).open(&temp_path).map_err(|e| Error::io(path, e))?;
     Ok((temp_path, file))
+}
+
+/// Removes the temporary files that dead processes left in `dir`: `.tmp-{pid}-{n}.{name}`
+/// regular files whose process no longer runs (a write cut short by `kill -9` or a power
+/// cut, which no destructor could clean up). Linux only, where `/proc/{pid}` says whether a
+/// process runs; elsewhere, or without `/proc`, nothing is removed. A temporary file of a
+/// running process — this one included — is left alone, and so is anything else: failures
+/// here are ignored (the write itself reports its own).
+pub fn remove_stale_temporaries(dir: &Path) {
+    if !cfg!(target_os = "linux") || !Path::new("/proc/self").exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = name.to_str().and_then(stale_temp_pid) else { continue };
+        if pid == std::process::id() || Path::new(&format!("/proc/{pid}")).exists() {
+            continue;
+        }
+        if entry.file_type().is_ok_and(|t| t.is_file()) {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// The process id in a temporary file's name `.tmp-{pid}-{n}.{name}`, or `None` for any
+/// other name.
+fn stale_temp_pid(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix(".tmp-")?;
+    let (pid, rest) = rest.split_once('-')?;
+    let (n, file) = rest.split_once('.')?;
+    let digits = |t: &str| !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit());
+    (digits(pid) && digits(n) && !file.is_empty()).then(|| pid.parse().ok()).flatten()
 }
 
 /// Several output files written all or nothing, for commands with more than one output
@@ -239,6 +274,36 @@ mod tests {
             std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
         v.sort();
         v
+    }
+
+    #[test]
+    fn temporaries_of_dead_processes_are_removed_on_the_next_write() {
+        let dir = tempfile::tempdir().unwrap();
+        // A process that has exited: its id is free (until reused, when its file is kept).
+        let mut child = std::process::Command::new("true").spawn().unwrap();
+        let dead = child.id();
+        child.wait().unwrap();
+        let alive = std::process::id();
+        let stale = format!(".tmp-{dead}-0.out.exr");
+        let live = format!(".tmp-{alive}-999999.out.exr");
+        let other = [".tmp-x-1.a", ".tmp-12-.a", "tmp-1-1.a", ".tmp-1-1"];
+        for n in [stale.as_str(), live.as_str()].iter().chain(other.iter()) {
+            std::fs::write(dir.path().join(n), b"partial").unwrap();
+        }
+        // A folder of that name is not a temporary file of ours.
+        std::fs::create_dir(dir.path().join(format!(".tmp-{dead}-1.d"))).unwrap();
+        write_atomically(&dir.path().join("new.txt"), |w| w.write_all(b"x")).unwrap();
+        let left = entries(dir.path());
+        if cfg!(target_os = "linux") && !Path::new(&format!("/proc/{dead}")).exists() {
+            assert!(!left.contains(&stale), "{left:?}");
+        }
+        assert!(left.contains(&live), "{left:?}");
+        for n in other {
+            assert!(left.contains(&n.to_string()), "{n}: {left:?}");
+        }
+        assert!(left.contains(&format!(".tmp-{dead}-1.d")), "{left:?}");
+        assert_eq!(stale_temp_pid(".tmp-123-4.x.png"), Some(123));
+        assert_eq!(stale_temp_pid(".tmp-123-4x.png"), None);
     }
 
     #[test]

@@ -43,7 +43,7 @@ mod hdr;
 mod pfm;
 mod png;
 
-pub use self::atomic::{check_output_path, write_atomically, OutputBatch};
+pub use self::atomic::{check_output_path, remove_stale_temporaries, write_atomically, OutputBatch};
 pub use self::exr::{write_exr, write_exr_envmap, EXR_PROJECTION_ATTRIBUTE};
 pub use self::hdr::{write_hdr, RgbeConvention};
 pub use self::pfm::write_pfm;
