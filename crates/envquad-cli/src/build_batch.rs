@@ -125,7 +125,7 @@ pub fn run(a: &BuildArgs, params: &BuildParams) -> Result<()> {
             scope.spawn(move || loop {
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(job) = jobs.get(i) else { break };
-                let done = build_one(a, job_params, job.map, &job.rule, job.history.as_deref(), false);
+                let done = build_one(a, job_params, job.map, &job.rule, job.history.as_deref(), false).map(|(text, _)| text);
                 if tx.send(done).is_err() {
                     break;
                 }

@@ -82,6 +82,11 @@ pub struct BuildArgs {
     /// No progress bar, no summary.
     #[arg(short, long)]
     pub quiet: bool,
+    /// Print one JSON object instead of the summary line (one map only): `output`, `skipped`,
+    /// and for a rule built `method`, `rules` (M), `lights_per_rule` (N), `total` (RGB) and
+    /// `stats` (the rule file's `stats`).
+    #[arg(long)]
+    pub json: bool,
     #[command(flatten)]
     pub map_opts: MapOptions,
 }
@@ -130,11 +135,16 @@ pub fn run(a: BuildArgs) -> Result<()> {
     }
     let params = params(&a, method);
     if crate::build_batch::is_batch(&a) {
+        if a.json {
+            return Err(Error::invalid_argument("--json takes one map (a batch prints one summary line per map)"));
+        }
         return crate::build_batch::run(&a, &params);
     }
     let map = a.maps.first().map(PathBuf::as_path);
     if a.skip_existing && a.output.exists() {
-        if !a.quiet {
+        if a.json {
+            println!("{}", serde_json::json!({ "output": a.output.display().to_string(), "skipped": true }));
+        } else if !a.quiet {
             println!("skipped {}: the rule file exists (--skip-existing)", a.output.display());
         }
         return Ok(());
@@ -145,8 +155,10 @@ pub fn run(a: BuildArgs) -> Result<()> {
     }
     let inputs: Vec<(&str, &Path)> = map.iter().map(|&m| ("the map", m)).collect();
     check_outputs(&inputs, &outputs)?;
-    let summary = build_one(&a, &params, map, &a.output, a.history.as_deref(), show_progress(a.quiet))?;
-    if !a.quiet {
+    let (summary, json) = build_one(&a, &params, map, &a.output, a.history.as_deref(), show_progress(a.quiet || a.json))?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&json).expect("JSON serializes"));
+    } else if !a.quiet {
         println!("{summary}");
     }
     Ok(())
@@ -175,7 +187,7 @@ fn params(a: &BuildArgs, method: Method) -> BuildParams {
 /// caller has checked the outputs against the inputs ([`check_outputs`], or the batch's
 /// plan). Returns the summary to print: what was written, its max weight and decentration,
 /// and a note when the iteration cap was reached.
-pub(crate) fn build_one(a: &BuildArgs, params: &BuildParams, map: Option<&Path>, output: &Path, history: Option<&Path>, bar: bool) -> Result<String> {
+pub(crate) fn build_one(a: &BuildArgs, params: &BuildParams, map: Option<&Path>, output: &Path, history: Option<&Path>, bar: bool) -> Result<(String, serde_json::Value)> {
     let env = load_map(map, &a.map_opts)?;
     let bar = bar.then(|| {
         let b = indicatif::ProgressBar::new(a.n as u64);
@@ -200,7 +212,17 @@ pub(crate) fn build_one(a: &BuildArgs, params: &BuildParams, map: Option<&Path>,
         batch.stage(h, |p| crate::common::write_text(p, &history_csv(&out.history)))?;
     }
     batch.commit()?;
-    Ok(summary(a, params, output, &out))
+    let r = &out.rules;
+    let json = serde_json::json!({
+        "output": output.display().to_string(),
+        "skipped": false,
+        "method": params.method.name(),
+        "rules": r.rules.len(),
+        "lights_per_rule": r.rules.first().map_or(0, |x| x.lights.len()),
+        "total": r.total_rgb,
+        "stats": r.stats,
+    });
+    Ok((summary(a, params, output, &out), json))
 }
 
 /// The summary line (two with the iteration cap's note) of a rule written to `output`.

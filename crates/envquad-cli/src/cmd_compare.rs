@@ -74,6 +74,10 @@ pub struct CompareArgs {
     /// No progress lines.
     #[arg(short, long)]
     pub quiet: bool,
+    /// Print one JSON object instead of the summary: `out` (the folder), `files` (the files
+    /// written in it, relative to it) and `summary_md` (summary.md's text).
+    #[arg(long)]
+    pub json: bool,
     #[command(flatten)]
     pub map_opts: MapOptions,
 }
@@ -367,6 +371,18 @@ pub fn run(a: CompareArgs) -> Result<()> {
     }
     let _ = writeln!(md, "\nTotal {:.1} s.", t_start.elapsed().as_secs_f64());
     write_text(&a.out.join("summary.md"), &md)?;
+    if a.json {
+        let mut files: Vec<String> = ["quality.csv", "slopes.csv"].map(String::from).to_vec();
+        for (on, f) in [(figure5.is_some(), "figure5.csv"), (a.large, "large.csv"), (a.render || !a.render_scenes.is_empty(), "render.csv")] {
+            if on {
+                files.push(f.into());
+            }
+        }
+        files.push("summary.md".into());
+        files.extend(written.iter().cloned());
+        println!("{}", serde_json::to_string_pretty(&serde_json::json!({ "out": a.out.display().to_string(), "files": files, "summary_md": md })).expect("JSON serializes"));
+        return Ok(());
+    }
     if !a.quiet {
         println!("{}", md.trim_end());
     }

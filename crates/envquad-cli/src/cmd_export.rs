@@ -43,6 +43,10 @@ pub struct ExportArgs {
     /// No summary line.
     #[arg(short, long)]
     pub quiet: bool,
+    /// Print one JSON object instead of the summary line: `output`, `target`, `lights`
+    /// (written), `left_out_zero`, `choice`, `map` (the rule's `source.file`), `rotation`.
+    #[arg(long)]
+    pub json: bool,
 }
 
 fn parse_target(s: &str) -> std::result::Result<Target, String> {
@@ -71,7 +75,18 @@ pub fn run(a: ExportArgs) -> Result<()> {
             other => other,
         })?;
     export_to_file(&a.output, &selection, a.target, &opts)?;
-    if !a.quiet {
+    if a.json {
+        let j = serde_json::json!({
+            "output": a.output.display().to_string(),
+            "target": a.target.name(),
+            "lights": selection.lights.len(),
+            "left_out_zero": selection.left_out_zero,
+            "choice": selection.choice,
+            "map": selection.map,
+            "rotation": selection.rotation,
+        });
+        println!("{j}");
+    } else if !a.quiet {
         // The map's name comes from the rule file: its control characters are shown escaped,
         // never sent to the terminal.
         let described: String = selection.describe().chars().map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() }).collect();

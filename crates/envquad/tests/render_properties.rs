@@ -221,7 +221,7 @@ fn a_vertex_beyond_the_coordinate_bound_is_refused_by_name() {
         let e = SceneAccel::build(&scene).err().expect("refused").to_string();
         let want = format!("far.obj: vertex 3 (0-based) at ({:?}, {:?}, {:?}) has {} = {value:e}, beyond the 1e12 in magnitude", far[0], far[1], far[2], ["x", "y", "z"][axis]);
         assert!(e.starts_with(&want), "{e}");
-        let e = envquad::scene::Scene::framed(mesh, "far.obj", &Default::default()).err().expect("refused").to_string();
+        let e = envquad::scene::Scene::framed(mesh, "far.obj", &Default::default()).expect_err("refused").to_string();
         assert!(e.starts_with(&want), "{e}");
     }
     // At the bound itself the mesh renders, and an unused far vertex does not matter.
