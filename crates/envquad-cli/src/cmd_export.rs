@@ -1,7 +1,7 @@
 //! `envquad export RULE --to TARGET -o FILE`: a rule as lights for another tool.
 
 use clap::Args;
-use envquad::export::{export, read_rule_or_embedded, select_lights, write_export, ExportOptions, RuleChoice, Target};
+use envquad::export::{export_to_file, read_rule_or_embedded, select_lights, ExportOptions, RuleChoice, Target};
 use envquad::sphere::{UpAxis, WorldFromEnv};
 use envquad::{Error, Result};
 use std::path::PathBuf;
@@ -43,6 +43,10 @@ pub struct ExportArgs {
     /// No summary line.
     #[arg(short, long)]
     pub quiet: bool,
+    /// Print one JSON object instead of the summary line: `output`, `target`, `lights`
+    /// (written), `left_out_zero`, `choice`, `map` (the rule's `source.file`), `rotation`.
+    #[arg(long)]
+    pub json: bool,
 }
 
 fn parse_target(s: &str) -> std::result::Result<Target, String> {
@@ -78,10 +82,23 @@ pub fn run(a: ExportArgs) -> Result<()> {
     if let Some(note) = envquad::export::readers::rgbe_note(&set.source, a.target) {
         eprintln!("envquad: note: {}: {note}", a.rule.display());
     }
-    let text = export(&selection, a.target, &opts)?;
-    write_export(&a.output, &text)?;
-    if !a.quiet {
-        println!("wrote {} ({}): {}", a.output.display(), a.target, selection.describe());
+    export_to_file(&a.output, &selection, a.target, &opts)?;
+    if a.json {
+        let j = serde_json::json!({
+            "output": a.output.display().to_string(),
+            "target": a.target.name(),
+            "lights": selection.lights.len(),
+            "left_out_zero": selection.left_out_zero,
+            "choice": selection.choice,
+            "map": selection.map,
+            "rotation": selection.rotation,
+        });
+        println!("{j}");
+    } else if !a.quiet {
+        // The map's name comes from the rule file: its control characters are shown escaped,
+        // never sent to the terminal.
+        let described: String = selection.describe().chars().map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() }).collect();
+        println!("wrote {} ({}): {described}", a.output.display(), a.target);
     }
     Ok(())
 }
