@@ -236,7 +236,8 @@ fn a_mesh_with_no_usable_triangle_is_refused() {
     let scene = dir.path().join("huge.toml");
     std::fs::write(&scene, format!("[camera]\nposition = [0, 0.5, 3]\nlook_at = [0, 0.5, 0]\n[[mesh]]\npath = \"{}\"\nscale = 1e300\n", s(&tri))).unwrap();
     let o = envquad(&[&["render", "--scene", s(&scene), "--method", "rqmc", "-o", s(&out)][..], &TINY[..]].concat());
-    assert_one_line_error(&o, 4, &["tri.obj", "non-finite or overflowing"]);
+    // Scaled by 1e300 the vertices are finite but far beyond what the BVH can hold.
+    assert_one_line_error(&o, 4, &["tri.obj", "vertex 0", "beyond the 1e12 in magnitude"]);
 }
 
 #[test]
