@@ -24,6 +24,7 @@ pub mod norm;
 mod output;
 pub mod params;
 pub mod peers;
+pub mod power;
 pub mod voronoi;
 
 pub use history::{BuildOutput, HistoryRow, Progress};

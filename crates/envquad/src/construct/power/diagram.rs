@@ -1,0 +1,296 @@
+//! Per-pixel exact power cells over the moment pyramid.
+//!
+//! A pixel belongs to the site `i` maximizing the power value `f_i(x) = x·ω_i + ψ_i` at its
+//! centre direction `x` (the first such `i` on a tie), exactly as the brute-force loop over
+//! every pixel and every site would decide: the same `f64` expression, the same order.
+//!
+//! The traversal (Kanungo et al. 2002, "An efficient k-means clustering algorithm: analysis
+//! and implementation", IEEE TPAMI 24(7) — its candidate filtering, for power functions):
+//! over a node's bounding cap (centre `c`, radius `r`) a site at angle `α` from `c` has
+//! `max f = cos(max(0, α − r)) + ψ` and `min f = cos(min(π, α + r)) + ψ`. A site whose
+//! maximum lies below the best minimum wins nowhere in the cap and is dropped for the
+//! subtree; a node left with one site adds its moment sums in O(1); leaves test each pixel
+//! against the sites left. With a boundary band `h > 0` a site is kept while its maximum is
+//! within `h` of the best minimum, so every pixel whose power gap to some other site is
+//! below `h` is seen one by one: those pixels give the Jacobian estimate of [`super::solve`].
+
+use crate::construct::voronoi::pyramid::{pixel_energy_mass, Moments, Node, PixelField};
+use crate::sphere::Vec3;
+use rayon::prelude::*;
+
+/// Sites and offsets of a power diagram: cell `i` is where `x·directions[i] + offsets[i]`
+/// is largest. Offsets are dimensionless (a dot product's units); all 0 is Voronoi.
+#[derive(Clone, Copy, Debug)]
+pub struct PowerSites<'a> {
+    /// Unit site directions ω_i, canonical frame.
+    pub directions: &'a [Vec3],
+    /// Offsets ψ_i, one per site.
+    pub offsets: &'a [f64],
+}
+
+/// The cells of a power diagram and, when asked for, its boundary weights.
+#[derive(Clone, Debug, Default)]
+pub struct PowerCells {
+    /// Per cell: `Σ w L`, `Σ w ‖L‖`, `Σ w ‖L‖ x`, `Σ w`, heaviest pixel, lit pixels (the
+    /// radiance-weighted second moments are left at 0).
+    pub cells: Vec<Moments>,
+    /// `(i, j, W_ij)` with `i < j`, sorted: `W_ij = (A_ij + A_ji)/2`, where `A_ij` is the
+    /// mass of the pixels of cell `i` whose power gap to site `j` is below the band `h`,
+    /// divided by `h` — the finite-difference estimate of `−∂μ_i/∂ψ_j`. Empty for `h = 0`.
+    pub boundary: Vec<(u32, u32, f64)>,
+}
+
+/// Bounds `(min, max)` of `x·d + psi` over the node's cap.
+#[inline(always)]
+fn bounds(node: &Node, d: Vec3, psi: f64) -> (f64, f64) {
+    let c = node.center.dot(d);
+    let s = (1.0 - c * c).max(0.0).sqrt();
+    let hi = if c >= node.cos_r { 1.0 } else { c * node.cos_r + s * node.sin_r };
+    let lo = if c <= -node.cos_r { -1.0 } else { c * node.cos_r - s * node.sin_r };
+    (lo + psi, hi + psi)
+}
+
+/// Rounding guard of the pruning test: far above the error of the bounds (a few ulps of 1),
+/// far below any power gap that matters.
+const PRUNE_GUARD: f64 = 1e-12;
+
+/// What the traversal reports: whole nodes won by one cell, and single pixels.
+trait Sink {
+    fn node(&mut self, k: usize, cell: u32);
+    /// Pixel `(x, y)` won by `cands[best]`; `f[t]` is the power value of `cands[t]`.
+    fn pixel(&mut self, x: usize, y: usize, d: Vec3, sr: f64, rgb: [f32; 3], cands: &[u32], f: &[f64], best: usize);
+}
+
+struct Traversal<'f, 'a> {
+    field: &'f PixelField<'a>,
+    sites: PowerSites<'f>,
+    band: f64,
+}
+
+/// Per-task scratch: the candidate stack, bounds and power values.
+#[derive(Default)]
+struct Scratch {
+    cands: Vec<u32>,
+    upper: Vec<f64>,
+    f: Vec<f64>,
+}
+
+impl Traversal<'_, '_> {
+    fn visit<S: Sink>(&self, k: usize, lo: usize, hi: usize, s: &mut Scratch, sink: &mut S) {
+        let node = &self.field.nodes[k];
+        if !node.valid {
+            return;
+        }
+        let mut best_lo = f64::NEG_INFINITY;
+        s.upper.clear();
+        for t in lo..hi {
+            let j = s.cands[t] as usize;
+            let (l, u) = bounds(node, self.sites.directions[j], self.sites.offsets[j]);
+            best_lo = best_lo.max(l);
+            s.upper.push(u);
+        }
+        let keep_above = best_lo - self.band - PRUNE_GUARD;
+        for t in lo..hi {
+            if s.upper[t - lo] >= keep_above {
+                let j = s.cands[t];
+                s.cands.push(j);
+            }
+        }
+        let (klo, khi) = (hi, s.cands.len());
+        if khi - klo == 1 {
+            sink.node(k, s.cands[klo]);
+        } else if node.child_count == 0 {
+            let Scratch { cands, f, .. } = s;
+            let kept = &cands[klo..khi];
+            let sites = self.sites;
+            self.field.for_each_pixel_xy(node, |x, y, d, sr, rgb| {
+                f.clear();
+                let mut best = 0usize;
+                let mut best_f = f64::NEG_INFINITY;
+                for (t, &j) in kept.iter().enumerate() {
+                    let v = d.dot(sites.directions[j as usize]) + sites.offsets[j as usize];
+                    f.push(v);
+                    if v > best_f {
+                        best_f = v;
+                        best = t;
+                    }
+                }
+                sink.pixel(x, y, d, sr, rgb, kept, f, best);
+            });
+        } else {
+            for c in node.first_child as usize..node.first_child as usize + node.child_count as usize {
+                self.visit(c, klo, khi, s, sink);
+            }
+        }
+        s.cands.truncate(hi);
+    }
+
+    /// Runs `make_sink`'s sinks over fixed subtrees in parallel; returns them in subtree order.
+    fn run<S: Sink + Send>(&self, make_sink: impl Fn() -> S + Sync + Send) -> Vec<S> {
+        let roots = subtree_roots(self.field);
+        let n = self.sites.directions.len() as u32;
+        roots
+            .par_iter()
+            .map_init(Scratch::default, |s, &k| {
+                s.cands.clear();
+                s.cands.extend(0..n);
+                let mut sink = make_sink();
+                self.visit(k, 0, n as usize, s, &mut sink);
+                sink
+            })
+            .collect()
+    }
+}
+
+/// Subtrees the traversal runs in parallel: the breadth-first frontier of at least
+/// [`SUBTREES`] nodes (or all leaves), fixed by the map alone so that sums never depend on
+/// the thread count.
+const SUBTREES: usize = 256;
+
+fn subtree_roots(field: &PixelField) -> Vec<usize> {
+    let mut frontier = vec![0usize];
+    loop {
+        if frontier.len() >= SUBTREES || frontier.iter().all(|&k| field.nodes[k].child_count == 0) {
+            return frontier;
+        }
+        let mut next = Vec::with_capacity(frontier.len() * 4);
+        for &k in &frontier {
+            let n = &field.nodes[k];
+            if n.child_count == 0 {
+                next.push(k);
+            } else {
+                next.extend(n.first_child as usize..n.first_child as usize + n.child_count as usize);
+            }
+        }
+        frontier = next;
+    }
+}
+
+struct CellSink<'f> {
+    field_moments: &'f [Moments],
+    norm: crate::construct::Norm,
+    band: f64,
+    /// Touched cells and their sums, in first-touch order.
+    index: Vec<u32>,
+    cells: Vec<(u32, Moments)>,
+    pairs: Vec<(u64, f64)>,
+}
+
+impl CellSink<'_> {
+    #[inline]
+    fn cell(&mut self, c: u32) -> &mut Moments {
+        let slot = self.index[c as usize];
+        if slot == u32::MAX {
+            self.index[c as usize] = self.cells.len() as u32;
+            self.cells.push((c, Moments::default()));
+            &mut self.cells.last_mut().expect("just pushed").1
+        } else {
+            &mut self.cells[slot as usize].1
+        }
+    }
+}
+
+impl Sink for CellSink<'_> {
+    fn node(&mut self, k: usize, cell: u32) {
+        let m = self.field_moments[k];
+        self.cell(cell).add_part::<false>(&m);
+    }
+    fn pixel(&mut self, _x: usize, _y: usize, d: Vec3, sr: f64, rgb: [f32; 3], cands: &[u32], f: &[f64], best: usize) {
+        let b = cands[best];
+        let norm = self.norm;
+        self.cell(b).add_pixel_part::<false>(d, sr, rgb, norm);
+        if self.band > 0.0 {
+            let (_, m) = pixel_energy_mass(sr, rgb, norm);
+            if m > 0.0 {
+                let share = m / (2.0 * self.band);
+                for (t, &j) in cands.iter().enumerate() {
+                    if t != best && f[best] - f[t] < self.band {
+                        let (a, c) = if b < j { (b, j) } else { (j, b) };
+                        self.pairs.push((((a as u64) << 32) | c as u64, share));
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Sums `(key, value)` pairs over equal keys, in the order given (a stable sort keeps
+/// equal keys in input order, so the sums do not depend on anything but the input).
+fn reduce_pairs(mut pairs: Vec<(u64, f64)>) -> Vec<(u64, f64)> {
+    pairs.sort_by_key(|p| p.0);
+    let mut out: Vec<(u64, f64)> = Vec::new();
+    for (k, v) in pairs {
+        match out.last_mut() {
+            Some(last) if last.0 == k => last.1 += v,
+            _ => out.push((k, v)),
+        }
+    }
+    out
+}
+
+/// The power cells of `sites` on `field`'s pixels, with boundary weights for band `h`
+/// (`band = 0`: none). Per-pixel exact; parallel; the same bits for any thread count.
+pub fn power_cells(field: &PixelField, sites: PowerSites, band: f64) -> PowerCells {
+    let n = sites.directions.len();
+    assert_eq!(n, sites.offsets.len(), "one offset per site");
+    if n == 0 {
+        return PowerCells::default();
+    }
+    let tr = Traversal { field, sites, band };
+    let norm = field.norm();
+    let parts = tr.run(|| CellSink { field_moments: &field.moments, norm, band, index: vec![u32::MAX; n], cells: Vec::new(), pairs: Vec::new() });
+    let mut cells = vec![Moments::default(); n];
+    let mut pairs = Vec::new();
+    for p in parts {
+        for (c, m) in &p.cells {
+            cells[*c as usize].add_part::<false>(m);
+        }
+        pairs.extend(reduce_pairs(p.pairs));
+    }
+    let boundary = reduce_pairs(pairs).into_iter().map(|(k, v)| ((k >> 32) as u32, k as u32, v)).collect();
+    PowerCells { cells, boundary }
+}
+
+struct OwnerSink<'f> {
+    nodes: &'f [Node],
+    /// `(x0, y0, x1, y1, cell)` rectangles won whole.
+    rects: Vec<(u32, u32, u32, u32, u32)>,
+}
+
+impl Sink for OwnerSink<'_> {
+    fn node(&mut self, k: usize, cell: u32) {
+        let n = &self.nodes[k];
+        self.rects.push((n.x0, n.y0, n.x1, n.y1, cell));
+    }
+    fn pixel(&mut self, x: usize, y: usize, _d: Vec3, _sr: f64, _rgb: [f32; 3], cands: &[u32], _f: &[f64], best: usize) {
+        self.rects.push((x as u32, y as u32, x as u32 + 1, y as u32 + 1, cands[best]));
+    }
+}
+
+/// The power cell of every pixel of `field`'s map, row-major, `u32::MAX` for pixels off the
+/// sphere: the partition [`power_cells`] integrates (a pixel goes to the site with the
+/// largest `x·ω_i + ψ_i` at its centre, the lower index on a tie).
+pub fn pixel_owners(field: &PixelField, sites: PowerSites) -> Vec<u32> {
+    let (w, h) = (field.map().width(), field.map().height());
+    let mut owners = vec![u32::MAX; w * h];
+    if sites.directions.is_empty() {
+        return owners;
+    }
+    let tr = Traversal { field, sites, band: 0.0 };
+    for part in tr.run(|| OwnerSink { nodes: &field.nodes, rects: Vec::new() }) {
+        for (x0, y0, x1, y1, c) in part.rects {
+            for y in y0 as usize..y1 as usize {
+                owners[y * w + x0 as usize..y * w + x1 as usize].fill(c);
+            }
+        }
+    }
+    // A node won whole may cover pixels off the sphere (non-lat-long projections).
+    for y in 0..h {
+        for x in 0..w {
+            if field.solid_angle_sr(x, y) <= 0.0 {
+                owners[y * w + x] = u32::MAX;
+            }
+        }
+    }
+    owners
+}
