@@ -32,6 +32,11 @@ pub struct BenchArgs {
     /// Largest N of the quality sweep.
     #[arg(long, default_value_t = 1024)]
     pub figure3_max_n: usize,
+    /// Only the balanced table: `--method balanced` against median cut at N = 16, 32, 64, 256
+    /// on every map (build seconds, their ratio, weight ratios, emitters); without this flag
+    /// it is printed after the main table.
+    #[arg(long)]
+    pub balanced_only: bool,
     /// Worker threads [default: all cores]; docs/PERFORMANCE.md's instruction counts are for 1.
     #[arg(long)]
     pub threads: Option<usize>,
@@ -113,6 +118,9 @@ fn run_in_pool(a: BenchArgs) -> Result<()> {
     let how = if a.threads.is_some() { "--threads" } else { "default: all cores" };
     println!("threads: {} ({how})", rayon::current_num_threads());
     println!();
+    if a.balanced_only {
+        return balanced_table(&maps, a.repeat);
+    }
     // The spread of the repeats shows how steady the machine was: on a shared host the same
     // build took up to twice as long from one run to the next (2026-12-15).
     println!("| map | case | seconds: median of {} (min–max) | max weight ratio | max decentration ° | θ_T ° | cell evaluations | ownership moves |", a.repeat);
@@ -189,8 +197,40 @@ fn run_in_pool(a: BenchArgs) -> Result<()> {
         }
         drop(big);
     }
+    println!();
+    balanced_table(&maps, a.repeat)?;
     if let Some(csv) = &a.figure3 {
         figure3(&maps, a.figure3_max_n, csv)?;
+    }
+    Ok(())
+}
+
+/// `--method balanced` against median cut, timed in the same run on the same map: the
+/// seconds of each (median of `repeat`), their ratio, balanced's max weight ratio over all
+/// lights and over its power cells alone, its emitters and their share of the energy, and
+/// its Lloyd rounds and power-diagram evaluations.
+fn balanced_table(maps: &[EnvMap], repeat: usize) -> Result<()> {
+    println!("| map | N | median cut s | balanced s | ratio | max weight ratio (median cut) | max weight ratio (balanced) | power cells' ratio | emitters (energy share) | Lloyd rounds | power diagrams |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    for map in maps {
+        for n in [16, 32, 64, 256] {
+            let (tm, mc) = time_builds(map, &BuildParams { method: Method::MedianCut, n, ..Default::default() }, repeat)?;
+            let (tb, b) = time_builds(map, &BuildParams { method: Method::Balanced, n, ..Default::default() }, repeat)?;
+            println!(
+                "| {} | {n} | {:.4} | {:.4} | {:.2} | {:.3} | {:.3} | {:.3} | {} ({:.3}) | {} | {} |",
+                map.source.file,
+                tm.median,
+                tb.median,
+                tb.median / tm.median,
+                stat(&mc, "max_weight_ratio"),
+                stat(&b, "max_weight_ratio"),
+                stat(&b, "power_max_weight_ratio"),
+                count(&b, "emitters"),
+                stat(&b, "emitter_energy_fraction"),
+                count(&b, "lloyd_rounds"),
+                count(&b, "power_evaluations"),
+            );
+        }
     }
     Ok(())
 }

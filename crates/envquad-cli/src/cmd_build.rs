@@ -21,10 +21,11 @@ pub struct BuildArgs {
     pub n: usize,
     /// Construction method: incremental (the paper's improved scheme), lloyd (plain Lloyd from
     /// random directions), interleaved (M jointly relaxed rules, §4.2); peers for comparison:
-    /// median-cut (Debevec 2005), variance-min (Viriyothai & Debevec 2009).
-    #[arg(long, default_value = "incremental", value_parser = ["incremental", "lloyd", "interleaved", "median-cut", "variance-min"])]
+    /// median-cut (Debevec 2005), variance-min (Viriyothai & Debevec 2009); balanced (compact
+    /// emitters separated, the rest in equal-energy power cells), balanced-interleaved (M of them).
+    #[arg(long, default_value = "incremental", value_parser = ["incremental", "lloyd", "interleaved", "median-cut", "variance-min", "balanced", "balanced-interleaved"])]
     pub method: String,
-    /// Number of separate rules M for --method interleaved.
+    /// Number of separate rules M for --method interleaved and balanced-interleaved.
     #[arg(short = 'm', long = "rules", default_value_t = DEFAULT_RULES)]
     pub m: usize,
     /// Termination threshold θ_T on the largest decentration, in degrees
@@ -98,15 +99,16 @@ fn check_method_options(a: &BuildArgs, method: Method) -> Result<()> {
     let interleaved = method == Method::Interleaved;
     let inserts = matches!(method, Method::Incremental | Method::Interleaved);
     let voronoi = method.is_voronoi();
+    let relaxed = voronoi || method.is_balanced();
     let given: [(bool, String, bool, &str); 9] = [
-        (a.m != d.m, format!("-m {}", a.m), interleaved, "--method interleaved"),
+        (a.m != d.m, format!("-m {}", a.m), method.is_interleaved(), "--method interleaved and balanced-interleaved"),
         (a.rounds != d.interleave_rounds, format!("--rounds {}", a.rounds), interleaved, "--method interleaved"),
         (a.alpha != d.interleave_alpha_rad, format!("--alpha {}", a.alpha), interleaved, "--method interleaved"),
         (a.steering != "auto", format!("--steering {}", a.steering), inserts, "--method incremental and interleaved"),
         (a.schedule != "fixed", format!("--schedule {}", a.schedule), inserts, "--method incremental and interleaved"),
-        (a.threshold_deg.is_some(), format!("--threshold-deg {}", a.threshold_deg.unwrap_or_default()), voronoi, "--method lloyd, incremental and interleaved"),
-        (a.seed != d.seed, format!("--seed {}", a.seed), voronoi, "--method lloyd, incremental and interleaved"),
-        (a.max_iterations != d.max_iterations, format!("--max-iterations {}", a.max_iterations), voronoi, "--method lloyd, incremental and interleaved"),
+        (a.threshold_deg.is_some(), format!("--threshold-deg {}", a.threshold_deg.unwrap_or_default()), relaxed, "--method lloyd, incremental, interleaved and the balanced methods"),
+        (a.seed != d.seed, format!("--seed {}", a.seed), method == Method::BalancedInterleaved || voronoi, "--method lloyd, incremental, interleaved and balanced-interleaved"),
+        (a.max_iterations != d.max_iterations, format!("--max-iterations {}", a.max_iterations), relaxed, "--method lloyd, incremental, interleaved and the balanced methods"),
         (a.history.is_some(), "--history".to_string(), voronoi, "--method lloyd, incremental and interleaved"),
     ];
     if let Some((_, flag, _, applies)) = given.iter().find(|(g, _, ok, _)| *g && !ok) {

@@ -34,6 +34,8 @@ fn sample_set() -> RuleSet {
         weight_rgb: if k == 3 { [0.0; 3] } else { [0.5 + k as f64 * 0.37, 0.25 + (k % 4) as f64 * 0.61, 1.0 / (k + 1) as f64] },
         solid_angle_sr: 4.0 * PI / 15.0,
         cone_angle_deg: 5.0 + k as f64,
+        power_offset: 0.0,
+        emitter_px: None,
     };
     let composite = Rule { lights: (0..15).map(light).collect() };
     let rules: Vec<Rule> = (0..3).map(|j| Rule { lights: (0..5).map(|i| light((j * 5 + i + 7) % 15)).collect() }).collect();

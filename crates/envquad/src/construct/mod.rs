@@ -12,12 +12,18 @@
 //!   [`Method::MedianCut`] (Debevec 2005) and [`Method::VarianceMin`] (Viriyothai & Debevec
 //!   2009), exact region integrals over summed-area tables.
 //!
+//! - [`power`]: the exact power-diagram engine (cells `x·ω_i + ψ_i`, the offsets for equal
+//!   energies); [`emitters`]: compact bright emitters found and given a light each;
+//!   [`balanced`]: [`Method::Balanced`] and [`Method::BalancedInterleaved`], which combine them.
+//!
 //! Around them: [`params`] (what a build is asked for), [`history`] (what it reports),
 //! [`norm`] (the scalar norm of RGB radiance), and `output` (cells to rule-file data).
 //!
 //! Dependencies point one way: methods and peers use the engine and `output`; the engine
 //! uses only [`norm`] and the layers below `construct` ([`crate::envmap`], [`crate::sphere`]).
 
+pub mod balanced;
+pub mod emitters;
 pub mod history;
 pub mod kollig_keller;
 pub mod norm;
@@ -59,6 +65,8 @@ pub fn build(map: &EnvMap, params: &BuildParams, progress: Option<&(dyn Fn(Progr
             }?;
             out.rules.stats.insert("prepare_seconds".into(), prep_s.into());
             out
+        } else if params.method.is_balanced() {
+            balanced::build_balanced(map, params)?
         } else {
             peers::regions::build_by_regions(map, params)?
         };
@@ -72,7 +80,7 @@ fn validate(p: &BuildParams) -> Result<()> {
     if p.n == 0 {
         return Err(Error::invalid_argument("N must be at least 1"));
     }
-    if p.method == Method::Interleaved && p.m == 0 {
+    if p.method.is_interleaved() && p.m == 0 {
         return Err(Error::invalid_argument("M must be at least 1"));
     }
     if let Some(t) = p.threshold_deg {

@@ -43,7 +43,7 @@ pub(crate) fn make_rule(sites: &[Vec3], cells: &[Cell]) -> Rule {
             .iter()
             .zip(cells)
             .zip(cones)
-            .map(|((&d, c), cone)| Light { direction: d, weight_rgb: c.m.energy_rgb, solid_angle_sr: c.m.solid_angle_sr, cone_angle_deg: cone })
+            .map(|((&d, c), cone)| Light { direction: d, weight_rgb: c.m.energy_rgb, solid_angle_sr: c.m.solid_angle_sr, cone_angle_deg: cone, power_offset: 0.0, emitter_px: None })
             .collect(),
     }
 }
@@ -66,7 +66,7 @@ pub(crate) fn method_of(p: &BuildParams) -> Map<String, Value> {
     let mut m = Map::new();
     m.insert("name".into(), json!(p.method.name()));
     m.insert("n".into(), json!(p.n));
-    m.insert("m".into(), json!(if p.method == crate::construct::Method::Interleaved { p.m } else { 1 }));
+    m.insert("m".into(), json!(if p.method.is_interleaved() { p.m } else { 1 }));
     m.insert("threshold_deg".into(), json!(p.threshold_rad().to_degrees()));
     m.insert("seed".into(), json!(p.seed));
     m.insert("max_iterations".into(), json!(p.max_iterations));

@@ -20,6 +20,12 @@ pub enum Method {
     /// Peer: variance minimization (Viriyothai & Debevec 2009).
     #[serde(rename = "variance-min")]
     VarianceMin,
+    /// Emitters separated, the rest in equal-energy compact power cells
+    /// ([`crate::construct::balanced`]).
+    Balanced,
+    /// `M` balanced rules from perturbed initial rules, with an equal-energy composite.
+    #[serde(rename = "balanced-interleaved")]
+    BalancedInterleaved,
 }
 
 impl Method {
@@ -31,10 +37,12 @@ impl Method {
             Method::Interleaved => "interleaved",
             Method::MedianCut => "median-cut",
             Method::VarianceMin => "variance-min",
+            Method::Balanced => "balanced",
+            Method::BalancedInterleaved => "balanced-interleaved",
         }
     }
     /// Every method, in the order of the CLI's help.
-    pub const ALL: [Method; 5] = [Method::Incremental, Method::Lloyd, Method::Interleaved, Method::MedianCut, Method::VarianceMin];
+    pub const ALL: [Method; 7] = [Method::Incremental, Method::Lloyd, Method::Interleaved, Method::MedianCut, Method::VarianceMin, Method::Balanced, Method::BalancedInterleaved];
     /// Parses [`Method::name`].
     pub fn parse(s: &str) -> Option<Method> {
         Method::ALL.into_iter().find(|m| m.name() == s)
@@ -43,6 +51,14 @@ impl Method {
     /// and θ_T apply); false for the region-splitting peers.
     pub fn is_voronoi(self) -> bool {
         matches!(self, Method::Lloyd | Method::Incremental | Method::Interleaved)
+    }
+    /// True for the methods of [`crate::construct::balanced`].
+    pub fn is_balanced(self) -> bool {
+        matches!(self, Method::Balanced | Method::BalancedInterleaved)
+    }
+    /// True for the methods that build `M` rules (`-m`).
+    pub fn is_interleaved(self) -> bool {
+        matches!(self, Method::Interleaved | Method::BalancedInterleaved)
     }
 }
 

@@ -16,12 +16,20 @@ lat-long u=phi/(2pi), v=theta/pi, direction=(sin(phi)sin(theta), cos(theta), -co
 weight = integral of L over the light's Voronoi cell, RGB in map units x sr";
 
 fn light_json(l: &Light) -> Value {
-    json!({
+    let mut v = json!({
         "direction": [l.direction.x, l.direction.y, l.direction.z],
         "weight": l.weight_rgb,
         "solid_angle": l.solid_angle_sr,
         "cone_angle_deg": l.cone_angle_deg,
-    })
+    });
+    // Optional fields (FORMAT.md): absent reads as 0 and as "no emitter".
+    if l.power_offset != 0.0 {
+        v["power_offset"] = json!(l.power_offset);
+    }
+    if let Some(runs) = &l.emitter_px {
+        v["emitter_runs"] = json!(runs);
+    }
+    v
 }
 
 fn rule_json(r: &Rule) -> Value {
@@ -54,7 +62,7 @@ pub fn write_rule_file(path: &Path, set: &RuleSet) -> Result<()> {
 }
 
 /// The method names a rule file may record (`method.name`): the builders of `envquad::construct`.
-pub const METHOD_NAMES: [&str; 5] = ["incremental", "lloyd", "interleaved", "median-cut", "variance-min"];
+pub const METHOD_NAMES: [&str; 7] = ["incremental", "lloyd", "interleaved", "median-cut", "variance-min", "balanced", "balanced-interleaved"];
 
 /// Relative tolerance of `Σ weight = total` per channel: the sums of up to millions of
 /// non-negative `f64` terms agree to ~1e-13 relative however they are ordered, so 1e-9 only
@@ -127,6 +135,9 @@ pub(crate) fn parse_rule_document(text: &str) -> std::result::Result<RuleSet, St
     };
     check_method_counts(&method, n, rules.len())?;
     check_regions(&method, n)?;
+    for (j, r) in rules.iter().enumerate() {
+        check_emitter_runs(r, &source, &format!("rules[{j}]"))?;
+    }
     for (j, r) in rules.iter().enumerate() {
         check_sum(r, total_rgb, &format!("rules[{j}]"))?;
     }
@@ -201,6 +212,19 @@ fn check_regions(method: &Map<String, Value>, n: usize) -> std::result::Result<(
     Ok(())
 }
 
+/// Every `emitter_runs` entry is a non-empty run `[row, x_begin, x_end)` of the source map
+/// (`row < height`, `x_begin < x_end ≤ width`).
+fn check_emitter_runs(rule: &Rule, s: &RuleSource, what: &str) -> std::result::Result<(), String> {
+    for (i, l) in rule.lights.iter().enumerate() {
+        for (k, &[y, x0, x1]) in l.emitter_px.iter().flatten().enumerate() {
+            if (y as usize) >= s.height || x0 >= x1 || (x1 as usize) > s.width {
+                return Err(format!("{what}.lights[{i}].emitter_runs[{k}]: [{y}, {x0}, {x1}] is not a run [row, x_begin, x_end) of the {}x{} map", s.width, s.height));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// `Σ weight = total` in every channel (FORMAT.md's invariant, which readers rely on), to
 /// [`SUM_REL_TOLERANCE`] relative; a sum that overflows is refused as well.
 fn check_sum(rule: &Rule, total: [f64; 3], what: &str) -> std::result::Result<(), String> {
@@ -261,11 +285,31 @@ fn parse_rule(v: &Value, what: &str) -> std::result::Result<Rule, String> {
         // that its Voronoi cell, recomputed by `eval`, is the one its weight was integrated
         // over (pixel centres on a bisector go by the last bit). Others are normalized.
         let direction = if (direction.length() - 1.0).abs() <= 1e-12 { direction } else { direction.normalized() };
+        let power_offset = match l.get("power_offset") {
+            None => 0.0,
+            Some(v) => v.as_f64().filter(|x| x.is_finite()).ok_or(format!("{at}: 'power_offset' is not a finite number"))?,
+        };
+        let emitter_px = match l.get("emitter_runs") {
+            None => None,
+            Some(v) => {
+                let runs: Option<Vec<[u32; 3]>> = v.as_array().and_then(|a| {
+                    a.iter()
+                        .map(|r| match r.as_array().map(|r| r.iter().map(|c| c.as_u64().and_then(|c| u32::try_from(c).ok())).collect::<Option<Vec<u32>>>()) {
+                            Some(Some(c)) if c.len() == 3 => Some([c[0], c[1], c[2]]),
+                            _ => None,
+                        })
+                        .collect()
+                });
+                Some(runs.ok_or(format!("{at}: 'emitter_runs' is not an array of [row, x_begin, x_end] runs"))?)
+            }
+        };
         out.push(Light {
             direction,
             weight_rgb,
             solid_angle_sr: num("solid_angle")?,
             cone_angle_deg: num("cone_angle_deg")?,
+            power_offset,
+            emitter_px,
         });
     }
     Ok(Rule { lights: out })
@@ -276,7 +320,7 @@ mod tests {
     use super::*;
 
     fn sample() -> RuleSet {
-        let l = |d: Vec3, w: f64| Light { direction: d, weight_rgb: [w, w * 0.5, w * 0.25], solid_angle_sr: 1.5, cone_angle_deg: 12.0 };
+        let l = |d: Vec3, w: f64| Light { direction: d, weight_rgb: [w, w * 0.5, w * 0.25], solid_angle_sr: 1.5, cone_angle_deg: 12.0, power_offset: 0.0, emitter_px: None };
         RuleSet {
             source: RuleSource { file: "a.hdr".into(), width: 8, height: 4, projection: "latlong".into(), rotate_deg: 0.0, up: "y".into(), rgbe_decoding: None, clamped_negative_pixels: 0, zeroed_nonfinite_pixels: 0 },
             method: json!({"name": "incremental", "n": 2}).as_object().unwrap().clone(),
@@ -299,6 +343,20 @@ mod tests {
         }
     }
 
+    /// A power offset and emitter runs survive a round trip; a file without them (every file
+    /// before them) reads as offset 0, no emitter.
+    #[test]
+    fn power_offsets_and_emitter_runs_round_trip() {
+        let mut s = sample();
+        s.rules[0].lights[0].power_offset = -0.012345678901234567;
+        s.rules[0].lights[1].emitter_px = Some(vec![[0, 2, 5], [1, 0, 8]]);
+        let text = rule_to_json(&s);
+        assert!(text.contains("power_offset") && text.contains("emitter_runs"));
+        assert_eq!(rule_from_json(&text, Path::new("r.json")).unwrap(), s);
+        let plain = rule_to_json(&sample());
+        assert!(!plain.contains("power_offset") && !plain.contains("emitter_runs"));
+    }
+
     #[test]
     fn round_trip_keeps_every_bit() {
         // Directions that renormalizing would change in the last bit, and numbers whose
@@ -310,7 +368,7 @@ mod tests {
             let d = Vec3::new(a.cos() * 0.6, (0.37 * a).sin(), a.sin() * 0.8).normalized();
             if d.normalized() != d {
                 let w = 0.09856682882755187 * (1.0 + k as f64 * 1e-3);
-                lights.push(Light { direction: d, weight_rgb: [w, 0.1 + 0.2, 1.0 / 3.0], solid_angle_sr: 0.1 + 0.7, cone_angle_deg: 2.0f64.sqrt() });
+                lights.push(Light { direction: d, weight_rgb: [w, 0.1 + 0.2, 1.0 / 3.0], solid_angle_sr: 0.1 + 0.7, cone_angle_deg: 2.0f64.sqrt(), power_offset: 0.0, emitter_px: None });
             }
         }
         assert!(lights.len() > 50, "too few directions that renormalizing changes: {}", lights.len());
@@ -339,6 +397,10 @@ mod tests {
             (Box::new(|v: &mut Value| { v["version"] = json!(2); }), "unsupported version 2"),
             (Box::new(|v: &mut Value| { v["format"] = json!("x"); }), "'format' is 'x'"),
             (Box::new(|v: &mut Value| { v["rules"][0]["lights"][1].as_object_mut().unwrap().remove("weight"); }), "rules[0].lights[1]: missing field 'weight'"),
+            (Box::new(|v: &mut Value| { v["rules"][0]["lights"][1]["power_offset"] = json!("x"); }), "rules[0].lights[1]: 'power_offset' is not a finite number"),
+            (Box::new(|v: &mut Value| { v["rules"][0]["lights"][1]["emitter_runs"] = json!([[0, 1]]); }), "rules[0].lights[1]: 'emitter_runs' is not an array"),
+            (Box::new(|v: &mut Value| { v["rules"][0]["lights"][0]["emitter_runs"] = json!([[1, 2, 3], [4, 0, 1]]); }), "rules[0].lights[0].emitter_runs[1]: [4, 0, 1] is not a run"),
+            (Box::new(|v: &mut Value| { v["rules"][0]["lights"][0]["emitter_runs"] = json!([[1, 3, 3]]); }), "emitter_runs[0]: [1, 3, 3] is not a run"),
             (Box::new(|v: &mut Value| { v["rules"][0]["lights"][0]["direction"] = json!([1.0, 1.0, 0.0]); }), "not a unit vector"),
             (Box::new(|v: &mut Value| { v["total"] = json!([1.0, 2.0]); }), "'total' has 2 entries"),
             (Box::new(|v: &mut Value| { v["source"]["up"] = json!("x"); }), "source.up: 'x' is not an up axis"),

@@ -23,6 +23,14 @@ pub struct Light {
     /// Half-angle of the largest cap around `direction` inside its cell (half the angle to
     /// the nearest other direction of the same rule), in degrees: the cone of §4.1.
     pub cone_angle_deg: f64,
+    /// The offset ψ_i of the light's power cell `{x : x·ω_i + ψ_i ≥ x·ω_j + ψ_j ∀ j}`
+    /// (dimensionless, [`crate::construct::power`]); 0 for a Voronoi cell (file: `power_offset`,
+    /// absent = 0).
+    pub power_offset: f64,
+    /// For a separated emitter ([`crate::construct::emitters`]): its pixels as
+    /// `[row, x_begin, x_end)` runs of the source map, which it owns instead of a power cell
+    /// (file: `emitter_runs`). `None` for a light with a cell.
+    pub emitter_px: Option<Vec<[u32; 3]>>,
 }
 
 impl Light {

@@ -1,0 +1,249 @@
+//! The balanced method: compact emitters separated ([`crate::construct::emitters`]), the
+//! rest of the map divided into equal-energy, compact power cells — capacity-constrained
+//! Lloyd relaxation (Balzer, Schlömer & Deussen 2009, "Capacity-constrained point
+//! distributions", SIGGRAPH; de Goes et al. 2012, "Blue noise through optimal transport",
+//! SIGGRAPH Asia) on the exact power-diagram engine ([`crate::construct::power`]).
+//!
+//! [`Method::Balanced`]:
+//! 1. Emitters get a light each, at their exact centroid with their exact energy.
+//! 2. The remaining `K = N − E` lights start at median cut's light directions on the map
+//!    with the emitters' pixels taken out.
+//! 3. Alternately: offsets ψ solved so that every power cell holds `R/K` of the remaining
+//!    energy `R` (to [`BALANCE_TOLERANCE`]), then every site moved to its cell's
+//!    ‖L‖-weighted centroid; until no site moves more than θ_T (the Voronoi methods'
+//!    threshold) or after `max_iterations` rounds. The rule's lights are the sites and
+//!    offsets of the last solve, with the exact integrals of their cells.
+//!
+//! [`Method::BalancedInterleaved`]: `M` such rules (§4.2's idea for banding): rule 0 as
+//! above, rule `j ≥ 1` from rule 0's initial directions each perturbed uniformly in a cone
+//! of the radius of a cell of area 4π/K (seeded by `seed` and `j`), relaxed on its own
+//! (the rules share the emitters). The composite rule of all `M·N` lights is the
+//! equal-energy power diagram of all `M·K` sites (one solve, sites not moved) plus the
+//! emitters once: the copies of an emitter in rules `j ≥ 1` have weight 0 and own no pixel.
+
+use crate::construct::emitters::{cell_radius_rad, find_emitters, without_emitters, Emitter};
+use crate::construct::output::{cone_angles_deg, method_of, source_of, weight_stats};
+use crate::construct::power::{pixel_owners, solve_offsets, PowerCells, PowerSites};
+use crate::construct::voronoi::pyramid::{Moments, PixelField};
+use crate::construct::{check_counts, check_finite_total, BuildOutput, BuildParams, Method, Norm};
+use crate::envmap::EnvMap;
+use crate::error::Result;
+use crate::random::Pcg32;
+use crate::rule::{Light, Rule, RuleSet};
+use crate::sphere::{angle_between, sample_cone_uniform, Vec3};
+use serde_json::json;
+
+/// Relative tolerance on every power cell's energy: `|μ_i − R/K| ≤ 0.5% · R/K`.
+pub const BALANCE_TOLERANCE: f64 = 0.005;
+
+/// Newton steps per solve between moves.
+const STEPS_PER_SOLVE: usize = 8;
+
+/// The Jacobian's band, in pixels across a boundary between typical neighbours.
+const BAND_PIXELS: f64 = 2.0;
+
+/// What one relaxation did.
+#[derive(Clone, Copy, Debug, Default)]
+struct RelaxReport {
+    rounds: usize,
+    evaluations: usize,
+    max_rel_error: f64,
+    max_shift_rad: f64,
+}
+
+/// The band `h` (power-gap units) for `k` cells on `field`: [`BAND_PIXELS`] pixels across a
+/// boundary between sites a typical cell diameter apart.
+fn band(field: &PixelField, k: usize) -> f64 {
+    let pixels = (field.map().width() * field.map().height()) as f64;
+    let pixel_rad = (4.0 * std::f64::consts::PI / pixels).sqrt();
+    BAND_PIXELS * pixel_rad * 2.0 * cell_radius_rad(k).min(std::f64::consts::FRAC_PI_2).sin()
+}
+
+/// Capacity-constrained Lloyd from `dirs`: returns the final sites, offsets and cells.
+fn relax(field: &PixelField, mut dirs: Vec<Vec3>, p: &BuildParams) -> (Vec<Vec3>, Vec<f64>, PowerCells, RelaxReport) {
+    let k = dirs.len();
+    let target = field.total.mass / k as f64;
+    let h = band(field, k);
+    let theta = p.threshold_rad();
+    let mut psi = vec![0.0; k];
+    let mut rep = RelaxReport::default();
+    loop {
+        let (pc, sr) = solve_offsets(field, &dirs, &mut psi, target, BALANCE_TOLERANCE, STEPS_PER_SOLVE, h);
+        rep.rounds += 1;
+        rep.evaluations += sr.evaluations;
+        rep.max_rel_error = sr.max_rel_error;
+        let cents: Vec<Vec3> = pc.cells.iter().zip(&dirs).map(|(c, &d)| if c.mass > 0.0 { c.mass_dir.try_normalized().unwrap_or(d) } else { d }).collect();
+        rep.max_shift_rad = dirs.iter().zip(&cents).map(|(&a, &b)| angle_between(a, b)).fold(0.0, f64::max);
+        if (rep.max_shift_rad <= theta && sr.converged) || rep.rounds >= p.max_iterations.max(1) {
+            return (dirs, psi, pc, rep);
+        }
+        dirs = cents;
+    }
+}
+
+/// Takes the emitters' pixels' solid angle out of the power cells that hold them (the cells
+/// were integrated on the map with those pixels black, which keeps their solid angle).
+fn take_out_emitter_area(field: &PixelField, emitters: &[Emitter], dirs: &[Vec3], psi: &[f64], cells: &mut [Moments]) {
+    for e in emitters {
+        for &[y, x0, x1] in &e.runs {
+            for x in x0..x1 {
+                let Some(d) = field.direction(x as usize, y as usize) else { continue };
+                let (mut best, mut best_f) = (0, f64::NEG_INFINITY);
+                for (i, s) in dirs.iter().enumerate() {
+                    let f = d.dot(*s) + psi[i];
+                    if f > best_f {
+                        best_f = f;
+                        best = i;
+                    }
+                }
+                cells[best].solid_angle_sr -= field.solid_angle_sr(x as usize, y as usize);
+            }
+        }
+    }
+}
+
+fn emitter_light(e: &Emitter, copy: bool) -> Light {
+    Light {
+        direction: e.direction,
+        weight_rgb: if copy { [0.0; 3] } else { e.energy_rgb },
+        solid_angle_sr: if copy { 0.0 } else { e.solid_angle_sr },
+        cone_angle_deg: e.radius_deg,
+        power_offset: 0.0,
+        emitter_px: Some(if copy { Vec::new() } else { e.runs.clone() }),
+    }
+}
+
+fn power_lights(dirs: &[Vec3], psi: &[f64], cells: &[Moments]) -> Vec<Light> {
+    let cones = cone_angles_deg(dirs);
+    dirs.iter()
+        .zip(psi)
+        .zip(cells)
+        .zip(cones)
+        .map(|(((&d, &o), c), cone)| Light { direction: d, weight_rgb: c.energy_rgb, solid_angle_sr: c.solid_angle_sr.max(0.0), cone_angle_deg: cone, power_offset: o, emitter_px: None })
+        .collect()
+}
+
+/// Builds a [`Method::Balanced`] or [`Method::BalancedInterleaved`] rule set.
+pub(crate) fn build_balanced(map: &EnvMap, p: &BuildParams) -> Result<BuildOutput> {
+    let t0 = std::time::Instant::now();
+    check_finite_total(map, map.total_rgb())?;
+    let (mut total_mass, mut lit, mut heaviest) = (0.0f64, 0u64, 0.0f64);
+    for y in 0..map.height() {
+        for x in 0..map.width() {
+            let m = p.norm.of_pixel(map.image.data[y * map.width() + x], map.pixel_solid_angle_sr(x, y));
+            if m > 0.0 {
+                total_mass += m;
+                lit += 1;
+                heaviest = heaviest.max(m);
+            }
+        }
+    }
+    check_counts(map, p, total_mass, lit)?;
+    let emitters = find_emitters(map, p.n, p.norm);
+    let rest_map = (!emitters.is_empty()).then(|| without_emitters(map, &emitters));
+    let rest = rest_map.as_ref().unwrap_or(map);
+    let field = PixelField::new(rest, p.norm);
+    let k = p.n - emitters.len();
+    let m = if p.method == Method::BalancedInterleaved { p.m } else { 1 };
+    let prep_s = t0.elapsed().as_secs_f64();
+    let mut stats = serde_json::Map::new();
+    let mut rules = Vec::with_capacity(m);
+    let mut all_sites: Vec<(Vec<Vec3>, Vec<f64>)> = Vec::new();
+    let (mut evaluations, mut rounds, mut worst_err, mut worst_shift, mut worst_power_ratio) = (0usize, 0usize, 0.0f64, 0.0f64, 0.0f64);
+    if k > 0 {
+        let init_params = BuildParams { method: Method::MedianCut, n: k, norm: p.norm, threads: None, ..Default::default() };
+        let initial: Vec<Vec3> = crate::construct::peers::regions::build_by_regions(rest, &init_params)?.rules.rules[0].lights.iter().map(|l| l.direction).collect();
+        for j in 0..m {
+            let start = if j == 0 {
+                initial.clone()
+            } else {
+                let mut rng = Pcg32::new(p.seed, 1 + j as u64);
+                let alpha = cell_radius_rad(k).min(std::f64::consts::FRAC_PI_2);
+                initial.iter().map(|&d| sample_cone_uniform(d, alpha, rng.next_f64(), rng.next_f64())).collect()
+            };
+            let (dirs, psi, mut pc, rep) = relax(&field, start, p);
+            evaluations += rep.evaluations;
+            rounds += rep.rounds;
+            worst_err = worst_err.max(rep.max_rel_error);
+            worst_shift = worst_shift.max(rep.max_shift_rad);
+            let bound = (field.total.mass / k as f64).max(field.total.max_pixel_mass);
+            worst_power_ratio = worst_power_ratio.max(pc.cells.iter().map(|c| c.mass).fold(0.0, f64::max) / bound);
+            take_out_emitter_area(&field, &emitters, &dirs, &psi, &mut pc.cells);
+            let mut lights: Vec<Light> = emitters.iter().map(|e| emitter_light(e, false)).collect();
+            lights.extend(power_lights(&dirs, &psi, &pc.cells));
+            rules.push(Rule { lights });
+            all_sites.push((dirs, psi));
+        }
+    } else {
+        rules = vec![Rule { lights: emitters.iter().map(|e| emitter_light(e, false)).collect() }; m];
+    }
+    let composite = (m > 1).then(|| {
+        let dirs: Vec<Vec3> = all_sites.iter().flat_map(|s| s.0.iter().copied()).collect();
+        let mut psi = vec![0.0; dirs.len()];
+        let mut lights = Vec::with_capacity(m * p.n);
+        if !dirs.is_empty() {
+            let (mut pc, sr) = solve_offsets(&field, &dirs, &mut psi, field.total.mass / dirs.len() as f64, BALANCE_TOLERANCE, 4 * STEPS_PER_SOLVE, band(&field, dirs.len()));
+            evaluations += sr.evaluations;
+            stats.insert("composite_max_mass_rel_error".into(), json!(sr.max_rel_error));
+            take_out_emitter_area(&field, &emitters, &dirs, &psi, &mut pc.cells);
+            let all = power_lights(&dirs, &psi, &pc.cells);
+            for j in 0..m {
+                lights.extend(emitters.iter().map(|e| emitter_light(e, j > 0)));
+                lights.extend(all[j * k..(j + 1) * k].iter().cloned());
+            }
+        } else {
+            for j in 0..m {
+                lights.extend(emitters.iter().map(|e| emitter_light(e, j > 0)));
+            }
+        }
+        Rule { lights }
+    });
+    // Weight statistics over every light of every rule (emitters included) against the
+    // usual bound, and over the power cells alone against theirs.
+    let moments: Vec<Moments> = rules
+        .iter()
+        .flat_map(|r| r.lights.iter())
+        .map(|l| Moments { energy_rgb: l.weight_rgb, mass: p.norm.of(l.weight_rgb), ..Default::default() })
+        .collect();
+    let mut s = weight_stats(p.norm, moments.iter().take(p.n), heaviest);
+    if m > 1 {
+        let worst = rules.iter().map(|r| r.lights.iter().map(|l| p.norm.of(l.weight_rgb)).fold(0.0, f64::max)).fold(0.0, f64::max);
+        s.insert("max_weight".into(), json!(worst));
+        s.insert("max_weight_ratio".into(), json!(worst / (total_mass / p.n as f64).max(heaviest)));
+    }
+    stats.extend(s);
+    stats.insert("emitters".into(), json!(emitters.len()));
+    stats.insert("emitter_energy_fraction".into(), json!(emitters.iter().map(|e| e.mass).sum::<f64>() / total_mass));
+    stats.insert("power_max_weight_ratio".into(), json!(worst_power_ratio));
+    stats.insert("max_mass_rel_error".into(), json!(worst_err));
+    stats.insert("max_centroid_shift_deg".into(), json!(worst_shift.to_degrees()));
+    stats.insert("lloyd_rounds".into(), json!(rounds));
+    stats.insert("power_evaluations".into(), json!(evaluations));
+    stats.insert("prepare_seconds".into(), json!(prep_s));
+    let mut method = method_of(p);
+    method.insert("emitter_peak_fraction".into(), json!(crate::construct::emitters::EMITTER_PEAK_FRACTION));
+    method.insert("emitter_compactness".into(), json!(crate::construct::emitters::EMITTER_COMPACTNESS));
+    method.insert("balance_tolerance".into(), json!(BALANCE_TOLERANCE));
+    let set = RuleSet { source: source_of(map), method, total_rgb: map.total_rgb(), rules, composite, stats };
+    Ok(BuildOutput { rules: set, history: Vec::new() })
+}
+
+/// The light of every pixel of `map` under a balanced `rule` (row-major, `u32::MAX` off the
+/// sphere): emitter pixels belong to their emitter's light, every other pixel to the power
+/// cell (sites = the other lights' directions, offsets = their `power_offset`) that wins at
+/// its centre — the partition the rule's weights were integrated over. Works for any rule:
+/// one without emitters or offsets gives its Voronoi cells.
+pub fn rule_pixel_owners(map: &EnvMap, rule: &Rule) -> Vec<u32> {
+    let field = PixelField::new(map, Norm::Luminance);
+    let power: Vec<usize> = (0..rule.lights.len()).filter(|&i| rule.lights[i].emitter_px.is_none()).collect();
+    let dirs: Vec<Vec3> = power.iter().map(|&i| rule.lights[i].direction).collect();
+    let psi: Vec<f64> = power.iter().map(|&i| rule.lights[i].power_offset).collect();
+    let mut owners: Vec<u32> = pixel_owners(&field, PowerSites { directions: &dirs, offsets: &psi }).into_iter().map(|o| if o == u32::MAX { o } else { power[o as usize] as u32 }).collect();
+    let w = map.width();
+    for (i, l) in rule.lights.iter().enumerate() {
+        for &[y, x0, x1] in l.emitter_px.iter().flatten() {
+            owners[y as usize * w + x0 as usize..y as usize * w + x1 as usize].fill(i as u32);
+        }
+    }
+    owners
+}
