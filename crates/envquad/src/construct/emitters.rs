@@ -184,6 +184,48 @@ fn measure(map: &EnvMap, sr: &[f64], norm: Norm, pixels: &[usize]) -> Option<Emi
     Some(Emitter { runs, direction, energy_rgb: e, mass, solid_angle_sr: area, radius_deg: radius.to_degrees(), lit_pixels: lit })
 }
 
+/// The pixels of `map` heavier than the equal share of `k` cells, as single-pixel emitters:
+/// a pixel cannot be split, so a cell holding one heavier than the share `ν` must hold at
+/// least its mass, and the cells can be equal only if that pixel is a cell of its own. The
+/// share is water-filled ([`crate::construct::power::water_fill`]): heaviest pixel first,
+/// while it outweighs `(R − taken)/(k − taken)`. At most `k − 1` are taken while anything
+/// else is lit, so the rest keeps a light. Each gets the pixel's centre direction, exact
+/// energy and solid angle, radius 0, heaviest first (ties: row-major order).
+pub fn heavy_pixels(map: &EnvMap, k: usize, norm: Norm) -> Vec<Emitter> {
+    let (w, h) = (map.width(), map.height());
+    let mut px: Vec<(f64, usize)> = Vec::new();
+    let mut total = 0.0;
+    for y in 0..h {
+        for x in 0..w {
+            let m = norm.of_pixel(map.image.data[y * w + x], map.pixel_solid_angle_sr(x, y));
+            if m > 0.0 {
+                total += m;
+                px.push((m, y * w + x));
+            }
+        }
+    }
+    if k <= 1 || px.len() <= 1 {
+        return Vec::new();
+    }
+    let top = (k - 1).min(px.len() - 1);
+    px.select_nth_unstable_by(top, |a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    px[..top].sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+    let mut rest = total;
+    let mut out = Vec::new();
+    for &(m, p) in &px[..top] {
+        if m <= rest / (k - out.len()) as f64 {
+            break;
+        }
+        let (x, y) = (p % w, p / w);
+        let Some(d) = map.pixel_direction(x, y) else { continue };
+        let a = map.pixel_solid_angle_sr(x, y);
+        let rgb = map.image.data[p];
+        rest -= m;
+        out.push(Emitter { runs: vec![[y as u32, x as u32, x as u32 + 1]], direction: d, energy_rgb: [a * rgb[0] as f64, a * rgb[1] as f64, a * rgb[2] as f64], mass: m, solid_angle_sr: a, radius_deg: 0.0, lit_pixels: 1 });
+    }
+    out
+}
+
 /// `map` with the pixels of `emitters` set to 0 (what the remaining lights are built on).
 pub fn without_emitters(map: &EnvMap, emitters: &[Emitter]) -> EnvMap {
     let mut out = map.clone();

@@ -5,14 +5,22 @@
 //! SIGGRAPH Asia) on the exact power-diagram engine ([`crate::construct::power`]).
 //!
 //! [`Method::Balanced`]:
-//! 1. Emitters get a light each, at their exact centroid with their exact energy.
+//! 1. Emitters get a light each, at their exact centroid with their exact energy; so does
+//!    every remaining pixel heavier than the water-filled equal share
+//!    ([`crate::construct::emitters::heavy_pixels`]: a cell holding it could not be equal
+//!    unless it were that pixel alone).
 //! 2. The remaining `K = N − E` lights start at median cut's light directions on the map
-//!    with the emitters' pixels taken out.
-//! 3. Alternately: offsets ψ solved so that every power cell holds `R/K` of the remaining
-//!    energy `R` (to [`BALANCE_TOLERANCE`]), then every site moved to its cell's
-//!    ‖L‖-weighted centroid; until no site moves more than θ_T (the Voronoi methods'
-//!    threshold) or after `max_iterations` rounds. The rule's lights are the sites and
-//!    offsets of the last solve, with the exact integrals of their cells.
+//!    with those pixels taken out.
+//! 3. Alternately: [`STEPS_PER_ROUND`] damped Newton steps on the offsets ψ towards equal
+//!    cells (the water-filled share `ν ≈ R/K` of the remaining energy `R`, a cell holding a
+//!    pixel heavier than `ν` that pixel's mass; [`crate::construct::power::solve`]), ψ
+//!    warm-started from the previous round, then every site moved to its cell's ‖L‖-weighted
+//!    centroid — the outer loop converges sites and offsets together. Once no site moves more
+//!    than θ_T (the Voronoi methods' threshold), rounds take up to [`POLISH_STEPS`] steps and
+//!    the relaxation stops as soon as every cell is matched (to [`BALANCE_TOLERANCE`] or to
+//!    the mass of its boundary pixels) with sites still within θ_T; or after
+//!    `max_iterations` rounds. The rule's lights are the sites and offsets of the last solve,
+//!    with the exact integrals of their cells.
 //!
 //! [`Method::BalancedInterleaved`]: `M` such rules (§4.2's idea for banding): rule 0 as
 //! above, rule `j ≥ 1` from rule 0's initial directions each perturbed uniformly in a cone
@@ -21,9 +29,9 @@
 //! equal-energy power diagram of all `M·K` sites (one solve, sites not moved) plus the
 //! emitters once: the copies of an emitter in rules `j ≥ 1` have weight 0 and own no pixel.
 
-use crate::construct::emitters::{cell_radius_rad, find_emitters, without_emitters, Emitter};
+use crate::construct::emitters::{cell_radius_rad, find_emitters, heavy_pixels, without_emitters, Emitter};
 use crate::construct::output::{cone_angles_deg, method_of, source_of, weight_stats};
-use crate::construct::power::{pixel_owners, solve_offsets, PowerCells, PowerSites};
+use crate::construct::power::{equal_share, pixel_owners, solve_offsets, PowerCells, PowerSites};
 use crate::construct::voronoi::pyramid::{Moments, PixelField};
 use crate::construct::{check_counts, check_finite_total, BuildOutput, BuildParams, Method, Norm};
 use crate::envmap::EnvMap;
@@ -36,8 +44,11 @@ use serde_json::json;
 /// Relative tolerance on every power cell's energy: `|μ_i − R/K| ≤ 0.5% · R/K`.
 pub const BALANCE_TOLERANCE: f64 = 0.005;
 
-/// Newton steps per solve between moves.
-const STEPS_PER_SOLVE: usize = 8;
+/// Newton steps per Lloyd round while the sites still move.
+pub const STEPS_PER_ROUND: usize = 2;
+
+/// Newton steps per round once the sites have settled (and for the composite's solve).
+pub const POLISH_STEPS: usize = 30;
 
 /// The Jacobian's band, in pixels across a boundary between typical neighbours.
 const BAND_PIXELS: f64 = 2.0;
@@ -49,6 +60,7 @@ struct RelaxReport {
     evaluations: usize,
     max_rel_error: f64,
     max_shift_rad: f64,
+    empty_cells: usize,
 }
 
 /// The band `h` (power-gap units) for `k` cells on `field`: [`BAND_PIXELS`] pixels across a
@@ -62,21 +74,25 @@ fn band(field: &PixelField, k: usize) -> f64 {
 /// Capacity-constrained Lloyd from `dirs`: returns the final sites, offsets and cells.
 fn relax(field: &PixelField, mut dirs: Vec<Vec3>, p: &BuildParams) -> (Vec<Vec3>, Vec<f64>, PowerCells, RelaxReport) {
     let k = dirs.len();
-    let target = field.total.mass / k as f64;
+    let share = equal_share(field, k);
     let h = band(field, k);
     let theta = p.threshold_rad();
     let mut psi = vec![0.0; k];
     let mut rep = RelaxReport::default();
+    let mut settled = false;
     loop {
-        let (pc, sr) = solve_offsets(field, &dirs, &mut psi, target, BALANCE_TOLERANCE, STEPS_PER_SOLVE, h);
+        let steps = if settled { POLISH_STEPS } else { STEPS_PER_ROUND };
+        let (pc, sr) = solve_offsets(field, &dirs, &mut psi, share, BALANCE_TOLERANCE, steps, h);
         rep.rounds += 1;
         rep.evaluations += sr.evaluations;
         rep.max_rel_error = sr.max_rel_error;
         let cents: Vec<Vec3> = pc.cells.iter().zip(&dirs).map(|(c, &d)| if c.mass > 0.0 { c.mass_dir.try_normalized().unwrap_or(d) } else { d }).collect();
         rep.max_shift_rad = dirs.iter().zip(&cents).map(|(&a, &b)| angle_between(a, b)).fold(0.0, f64::max);
+        rep.empty_cells = sr.empty_cells;
         if (rep.max_shift_rad <= theta && sr.converged) || rep.rounds >= p.max_iterations.max(1) {
             return (dirs, psi, pc, rep);
         }
+        settled = rep.max_shift_rad <= theta;
         dirs = cents;
     }
 }
@@ -139,8 +155,14 @@ pub(crate) fn build_balanced(map: &EnvMap, p: &BuildParams) -> Result<BuildOutpu
         }
     }
     check_counts(map, p, total_mass, lit)?;
-    let emitters = find_emitters(map, p.n, p.norm);
-    let rest_map = (!emitters.is_empty()).then(|| without_emitters(map, &emitters));
+    let mut emitters = find_emitters(map, p.n, p.norm);
+    let compact_emitters = emitters.len();
+    let mut rest_map = (!emitters.is_empty()).then(|| without_emitters(map, &emitters));
+    let heavy = heavy_pixels(rest_map.as_ref().unwrap_or(map), p.n - emitters.len(), p.norm);
+    if !heavy.is_empty() {
+        rest_map = Some(without_emitters(rest_map.as_ref().unwrap_or(map), &heavy));
+        emitters.extend(heavy);
+    }
     let rest = rest_map.as_ref().unwrap_or(map);
     let field = PixelField::new(rest, p.norm);
     let k = p.n - emitters.len();
@@ -150,6 +172,7 @@ pub(crate) fn build_balanced(map: &EnvMap, p: &BuildParams) -> Result<BuildOutpu
     let mut rules = Vec::with_capacity(m);
     let mut all_sites: Vec<(Vec<Vec3>, Vec<f64>)> = Vec::new();
     let (mut evaluations, mut rounds, mut worst_err, mut worst_shift, mut worst_power_ratio) = (0usize, 0usize, 0.0f64, 0.0f64, 0.0f64);
+    let mut worst_empty = 0usize;
     if k > 0 {
         let init_params = BuildParams { method: Method::MedianCut, n: k, norm: p.norm, threads: None, ..Default::default() };
         let initial: Vec<Vec3> = crate::construct::peers::regions::build_by_regions(rest, &init_params)?.rules.rules[0].lights.iter().map(|l| l.direction).collect();
@@ -166,6 +189,7 @@ pub(crate) fn build_balanced(map: &EnvMap, p: &BuildParams) -> Result<BuildOutpu
             rounds += rep.rounds;
             worst_err = worst_err.max(rep.max_rel_error);
             worst_shift = worst_shift.max(rep.max_shift_rad);
+            worst_empty = worst_empty.max(rep.empty_cells);
             let bound = (field.total.mass / k as f64).max(field.total.max_pixel_mass);
             worst_power_ratio = worst_power_ratio.max(pc.cells.iter().map(|c| c.mass).fold(0.0, f64::max) / bound);
             take_out_emitter_area(&field, &emitters, &dirs, &psi, &mut pc.cells);
@@ -182,7 +206,7 @@ pub(crate) fn build_balanced(map: &EnvMap, p: &BuildParams) -> Result<BuildOutpu
         let mut psi = vec![0.0; dirs.len()];
         let mut lights = Vec::with_capacity(m * p.n);
         if !dirs.is_empty() {
-            let (mut pc, sr) = solve_offsets(&field, &dirs, &mut psi, field.total.mass / dirs.len() as f64, BALANCE_TOLERANCE, 4 * STEPS_PER_SOLVE, band(&field, dirs.len()));
+            let (mut pc, sr) = solve_offsets(&field, &dirs, &mut psi, equal_share(&field, dirs.len()), BALANCE_TOLERANCE, POLISH_STEPS, band(&field, dirs.len()));
             evaluations += sr.evaluations;
             stats.insert("composite_max_mass_rel_error".into(), json!(sr.max_rel_error));
             take_out_emitter_area(&field, &emitters, &dirs, &psi, &mut pc.cells);
@@ -212,9 +236,12 @@ pub(crate) fn build_balanced(map: &EnvMap, p: &BuildParams) -> Result<BuildOutpu
         s.insert("max_weight_ratio".into(), json!(worst / (total_mass / p.n as f64).max(heaviest)));
     }
     stats.extend(s);
-    stats.insert("emitters".into(), json!(emitters.len()));
-    stats.insert("emitter_energy_fraction".into(), json!(emitters.iter().map(|e| e.mass).sum::<f64>() / total_mass));
+    stats.insert("emitters".into(), json!(compact_emitters));
+    stats.insert("emitter_energy_fraction".into(), json!(emitters[..compact_emitters].iter().map(|e| e.mass).sum::<f64>() / total_mass));
+    stats.insert("single_pixel_cells".into(), json!(emitters.len() - compact_emitters));
+    stats.insert("single_pixel_energy_fraction".into(), json!(emitters[compact_emitters..].iter().map(|e| e.mass).sum::<f64>() / total_mass));
     stats.insert("power_max_weight_ratio".into(), json!(worst_power_ratio));
+    stats.insert("power_empty_cells".into(), json!(worst_empty));
     stats.insert("max_mass_rel_error".into(), json!(worst_err));
     stats.insert("max_centroid_shift_deg".into(), json!(worst_shift.to_degrees()));
     stats.insert("lloyd_rounds".into(), json!(rounds));

@@ -38,6 +38,11 @@ pub struct PowerCells {
     /// mass of the pixels of cell `i` whose power gap to site `j` is below the band `h`,
     /// divided by `h` — the finite-difference estimate of `−∂μ_i/∂ψ_j`. Empty for `h = 0`.
     pub boundary: Vec<(u32, u32, f64)>,
+    /// Per cell: the heaviest pixel mass within the band of a boundary of that cell, on
+    /// either side of it — how finely the cell's mass can be matched by moving its boundary
+    /// (the masses are piecewise constant in ψ, with jumps of one pixel's mass). All 0 for
+    /// `h = 0`.
+    pub boundary_pixel_mass: Vec<f64>,
 }
 
 /// Bounds `(min, max)` of `x·d + psi` over the node's cap.
@@ -174,6 +179,8 @@ struct CellSink<'f> {
     index: Vec<u32>,
     cells: Vec<(u32, Moments)>,
     pairs: Vec<(u64, f64)>,
+    /// Heaviest band pixel per cell (see [`PowerCells::boundary_pixel_mass`]).
+    edge_max: Vec<f64>,
 }
 
 impl CellSink<'_> {
@@ -207,6 +214,8 @@ impl Sink for CellSink<'_> {
                     if t != best && f[best] - f[t] < self.band {
                         let (a, c) = if b < j { (b, j) } else { (j, b) };
                         self.pairs.push((((a as u64) << 32) | c as u64, share));
+                        self.edge_max[b as usize] = self.edge_max[b as usize].max(m);
+                        self.edge_max[j as usize] = self.edge_max[j as usize].max(m);
                     }
                 }
             }
@@ -238,17 +247,21 @@ pub fn power_cells(field: &PixelField, sites: PowerSites, band: f64) -> PowerCel
     }
     let tr = Traversal { field, sites, band };
     let norm = field.norm();
-    let parts = tr.run(|| CellSink { field_moments: &field.moments, norm, band, index: vec![u32::MAX; n], cells: Vec::new(), pairs: Vec::new() });
+    let parts = tr.run(|| CellSink { field_moments: &field.moments, norm, band, index: vec![u32::MAX; n], cells: Vec::new(), pairs: Vec::new(), edge_max: if band > 0.0 { vec![0.0; n] } else { Vec::new() } });
     let mut cells = vec![Moments::default(); n];
     let mut pairs = Vec::new();
+    let mut boundary_pixel_mass = vec![0.0f64; n];
     for p in parts {
+        for (b, e) in boundary_pixel_mass.iter_mut().zip(&p.edge_max) {
+            *b = b.max(*e);
+        }
         for (c, m) in &p.cells {
             cells[*c as usize].add_part::<false>(m);
         }
         pairs.extend(reduce_pairs(p.pairs));
     }
     let boundary = reduce_pairs(pairs).into_iter().map(|(k, v)| ((k >> 32) as u32, k as u32, v)).collect();
-    PowerCells { cells, boundary }
+    PowerCells { cells, boundary, boundary_pixel_mass }
 }
 
 struct OwnerSink<'f> {

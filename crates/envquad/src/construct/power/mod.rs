@@ -21,4 +21,4 @@ pub mod diagram;
 pub mod solve;
 
 pub use diagram::{pixel_owners, power_cells, PowerCells, PowerSites};
-pub use solve::{solve_offsets, SolveReport};
+pub use solve::{equal_share, solve_offsets, water_fill, SolveReport};

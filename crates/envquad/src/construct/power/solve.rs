@@ -9,12 +9,29 @@
 //! of power gap along each i–j boundary). On pixels `μ` is piecewise constant, so `W` is
 //! the finite difference over a band of a few pixels ([`super::diagram::PowerCells::boundary`]).
 //! Each step solves `J δ = ν − μ` by conjugate gradients (J is symmetric positive
-//! semi-definite, its null space the constants, the right side sums to 0) and is damped
-//! as KMT's: the step is halved until no cell falls below half the smallest mass so far
-//! and `‖μ − ν‖` drops by at least the factor `1 − τ/2`.
+//! semi-definite, its null space the constants) and is damped as KMT's: the step is halved
+//! until no cell falls below `ε = ½ min(min_i μ_i(ψ⁰), min_i ν_i)` (so every cell keeps
+//! positive mass) and `‖μ − ν‖` drops by at least the factor `1 − τ/2`.
+//!
+//! **Targets that can always be met** ([`equal_share`], water-filling): a pixel heavier than
+//! the equal share cannot be split, so the cell that holds it must get at least its mass.
+//! Pixels heavier than the share are taken out one by one, heaviest first, and the share
+//! recomputed over the other cells, `ν = (R − Σ_heavy m_p) / (K − #heavy)`. A cell whose heaviest pixel exceeds `ν`
+//! then has target exactly that pixel's mass, every other cell `ν`; the targets sum to `R`
+//! once each heavy pixel has a cell of its own.
+//!
+//! **Stopping rule at pixel granularity**: the masses are piecewise constant in ψ, jumping
+//! by one pixel's mass when a boundary crosses a pixel centre, so a cell can only be matched
+//! to within about half the mass of the heaviest pixel on its boundary. Cell `i` is matched
+//! when `|μ_i − ν_i| ≤ max(tol_rel · ν_i, ½ g_i)`, with `g_i` the heaviest pixel (lighter
+//! than `ν`) within the band of its boundary ([`PowerCells::boundary_pixel_mass`]).
+//!
+//! **Empty cells**: KMT's method needs every cell non-empty at the start. A site whose cell
+//! is empty gets its offset raised just enough to win the pixel under it (its own centroid's
+//! pixel after a Lloyd move), before the first step.
 
 use crate::construct::power::diagram::{power_cells, PowerCells, PowerSites};
-use crate::construct::voronoi::pyramid::PixelField;
+use crate::construct::voronoi::pyramid::{Moments, PixelField};
 use crate::sphere::Vec3;
 
 /// How a solve ended.
@@ -24,20 +41,123 @@ pub struct SolveReport {
     pub steps: usize,
     /// Power diagrams computed.
     pub evaluations: usize,
-    /// `max_i |μ_i − ν| / ν` at the end.
+    /// `max_i |μ_i − ν_i| / ν_i` at the end.
     pub max_rel_error: f64,
-    /// True when `max_rel_error ≤ tolerance`.
+    /// True when every cell is matched (see the module doc's stopping rule).
     pub converged: bool,
+    /// Cells with no mass at the end.
+    pub empty_cells: usize,
 }
 
 /// Halvings of the Newton step before the solve gives up (on pixels the masses are piecewise
 /// constant: below about a pixel's worth of mass no step helps).
-const MAX_HALVINGS: usize = 8;
+const MAX_HALVINGS: usize = 10;
 
-/// Finds offsets so that every cell's mass is `target` to `tol_rel` relative, from the
-/// given `offsets` (updated in place), in at most `max_steps` Newton steps, with boundary
-/// band `band` (power-gap units). Returns the cells at the final offsets.
-pub fn solve_offsets(field: &PixelField, directions: &[Vec3], offsets: &mut [f64], target: f64, tol_rel: f64, max_steps: usize, band: f64) -> (PowerCells, SolveReport) {
+/// Attempts at giving every empty cell the pixel under its site.
+const MAX_REPAIRS: usize = 4;
+
+/// The water-filled equal share `ν` of `k` cells on `field` (module doc): pixels heavier than
+/// the share are taken out heaviest first and the share recomputed over the other cells.
+/// `k = 0` or no mass gives 0.
+pub fn equal_share(field: &PixelField, k: usize) -> f64 {
+    let map = field.map();
+    let norm = field.norm();
+    let (w, h) = (map.width(), map.height());
+    let mut masses: Vec<f64> = Vec::with_capacity(w * h);
+    for y in 0..h {
+        for x in 0..w {
+            let m = norm.of_pixel(map.image.data[y * w + x], field.solid_angle_sr(x, y));
+            if m > 0.0 {
+                masses.push(m);
+            }
+        }
+    }
+    water_fill(&mut masses, field.total.mass, k)
+}
+
+/// [`equal_share`] on the pixel masses given (reordered), of total `total`.
+pub fn water_fill(masses: &mut [f64], total: f64, k: usize) -> f64 {
+    if k == 0 || total <= 0.0 {
+        return 0.0;
+    }
+    let top = k.min(masses.len());
+    if top < masses.len() {
+        masses.select_nth_unstable_by(top, |a, b| b.total_cmp(a));
+    }
+    let heads = &mut masses[..top];
+    heads.sort_unstable_by(|a, b| b.total_cmp(a));
+    let mut rest = total;
+    for (used, &m) in heads.iter().enumerate() {
+        let share = rest / (k - used) as f64;
+        if m <= share {
+            return share;
+        }
+        rest -= m;
+    }
+    if top < k {
+        rest.max(0.0) / (k - top) as f64
+    } else {
+        0.0
+    }
+}
+
+/// Cell `c`'s target under share `nu`: its heaviest pixel when that exceeds the share.
+#[inline]
+fn target_of(c: &Moments, nu: f64) -> f64 {
+    if c.max_pixel_mass > nu {
+        c.max_pixel_mass
+    } else {
+        nu
+    }
+}
+
+/// `(‖(|μ − ν| − tol)₊‖₂, max_i |μ_i − ν_i|/ν_i, min_i μ_i, all matched, empty cells)`.
+fn errors(pc: &PowerCells, nu: f64, tol_rel: f64) -> (f64, f64, f64, bool, usize) {
+    let (mut sq, mut rel, mut mn, mut ok, mut empty) = (0.0f64, 0.0f64, f64::INFINITY, true, 0usize);
+    for (i, c) in pc.cells.iter().enumerate() {
+        let t = target_of(c, nu);
+        let e = (c.mass - t).abs();
+        let g = pc.boundary_pixel_mass.get(i).copied().unwrap_or(0.0);
+        let g = if g > nu { 0.0 } else { g };
+        let tol = (tol_rel * t).max(0.5 * g);
+        // The line search's norm counts only what is reachable: the error beyond the cell's
+        // tolerance (a dead zone), so steps are not spent on pixel granularity.
+        let excess = (e - tol).max(0.0);
+        sq += excess * excess;
+        rel = rel.max(e / t);
+        mn = mn.min(c.mass);
+        empty += (c.mass <= 0.0) as usize;
+        ok &= e <= tol;
+    }
+    (sq.sqrt(), rel, mn, ok, empty)
+}
+
+/// Raises the offset of every empty cell just enough that its site wins the pixel under it.
+/// Returns whether anything changed.
+fn repair_empty(field: &PixelField, directions: &[Vec3], offsets: &mut [f64], pc: &PowerCells) -> bool {
+    let mut changed = false;
+    for i in 0..directions.len() {
+        if pc.cells[i].mass > 0.0 {
+            continue;
+        }
+        let (x, y) = field.map().pixel_of_direction(directions[i]);
+        let Some(d) = field.direction(x, y) else { continue };
+        let best = (0..directions.len()).filter(|&j| j != i).map(|j| d.dot(directions[j]) + offsets[j]).fold(f64::NEG_INFINITY, f64::max);
+        let need = best - d.dot(directions[i]);
+        if need.is_finite() {
+            offsets[i] = need + 1e-9 * (1.0 + need.abs());
+            changed = true;
+        }
+    }
+    changed
+}
+
+/// Finds offsets so that every cell's mass is its target under the equal share `share`
+/// (normally [`equal_share`]; module doc) to `tol_rel` relative or pixel granularity, from
+/// the given `offsets` (updated in place, so a caller can warm-start), in at most
+/// `max_steps` Newton steps, with boundary band `band` (power-gap units). Returns the cells
+/// at the final offsets.
+pub fn solve_offsets(field: &PixelField, directions: &[Vec3], offsets: &mut [f64], share: f64, tol_rel: f64, max_steps: usize, band: f64) -> (PowerCells, SolveReport) {
     let n = directions.len();
     let mut rep = SolveReport::default();
     let eval = |psi: &[f64], rep: &mut SolveReport| {
@@ -45,42 +165,43 @@ pub fn solve_offsets(field: &PixelField, directions: &[Vec3], offsets: &mut [f64
         power_cells(field, PowerSites { directions, offsets: psi }, band)
     };
     let mut pc = eval(offsets, &mut rep);
-    let err_of = |pc: &PowerCells| -> (f64, f64, f64) {
-        let (mut sq, mut mx, mut mn) = (0.0f64, 0.0f64, f64::INFINITY);
-        for c in &pc.cells {
-            let e = c.mass - target;
-            sq += e * e;
-            mx = mx.max(e.abs());
-            mn = mn.min(c.mass);
+    for _ in 0..MAX_REPAIRS {
+        if max_steps == 0 || !pc.cells.iter().any(|c| c.mass <= 0.0) || !repair_empty(field, directions, offsets, &pc) {
+            break;
         }
-        (sq.sqrt(), mx, mn)
-    };
-    let (mut norm, mut mx, mn0) = err_of(&pc);
-    let floor = 0.5 * mn0.min(target);
-    while mx > tol_rel * target && rep.steps < max_steps && n > 1 {
-        let rhs: Vec<f64> = pc.cells.iter().map(|c| target - c.mass).collect();
+        pc = eval(offsets, &mut rep);
+    }
+    let (mut norm, mut rel, mn0, mut ok, mut empty) = errors(&pc, share, tol_rel);
+    // KMT's ε: cells that have mass keep at least half of the smallest (or of the share).
+    let positive_min = pc.cells.iter().map(|c| c.mass).filter(|&m| m > 0.0).fold(f64::INFINITY, f64::min);
+    let floor = 0.5 * (if mn0 > 0.0 { mn0 } else { positive_min }).min(share);
+    let floor = if floor.is_finite() { floor } else { 0.0 };
+    let had_mass: Vec<bool> = pc.cells.iter().map(|c| c.mass > 0.0).collect();
+    let kept = |tc: &PowerCells| tc.cells.iter().zip(&had_mass).all(|(t, &h)| !h || t.mass >= floor);
+    while !ok && rep.steps < max_steps && n > 1 {
+        let rhs: Vec<f64> = pc.cells.iter().map(|c| target_of(c, share) - c.mass).collect();
         let delta = solve_laplacian(n, &pc.boundary, &rhs);
         let mut tau = 1.0;
         let mut accepted = None;
         for _ in 0..=MAX_HALVINGS {
             let trial: Vec<f64> = offsets.iter().zip(&delta).map(|(p, d)| p + tau * d).collect();
             let tc = eval(&trial, &mut rep);
-            let (tn, tmx, tmn) = err_of(&tc);
-            if tmn >= floor && tn <= (1.0 - 0.5 * tau) * norm {
-                accepted = Some((trial, tc, tn, tmx));
+            let (tn, trel, _, tok, tempty) = errors(&tc, share, tol_rel);
+            if kept(&tc) && tn <= (1.0 - 0.5 * tau) * norm {
+                accepted = Some((trial, tc, tn, trel, tok, tempty));
                 break;
             }
             tau *= 0.5;
         }
-        let Some((trial, tc, tn, tmx)) = accepted else { break };
+        let Some((trial, tc, tn, trel, tok, tempty)) = accepted else { break };
         offsets.copy_from_slice(&trial);
         pc = tc;
-        norm = tn;
-        mx = tmx;
+        (norm, rel, ok, empty) = (tn, trel, tok, tempty);
         rep.steps += 1;
     }
-    rep.max_rel_error = mx / target;
-    rep.converged = rep.max_rel_error <= tol_rel;
+    rep.max_rel_error = rel;
+    rep.converged = ok;
+    rep.empty_cells = empty;
     (pc, rep)
 }
 
