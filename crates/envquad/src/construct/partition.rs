@@ -17,6 +17,12 @@
 //!   map in another projection was resampled by the builder, and is refused here (convert it
 //!   to lat-long first, `envquad convert --to latlong`).
 //!
+//! - **Balanced rules** (`balanced`, `balanced-interleaved`): each separated emitter owns the
+//!   pixel runs its light records (`emitter_runs`), every other pixel the power-diagram cell
+//!   `x·ω_i + ψ_i` (ψ_i the light's `power_offset`) that wins at its centre
+//!   ([`crate::construct::balanced::rule_pixel_owners`]). The runs are pixels of the map the
+//!   rule was built on, so the map must have the recorded size.
+//!
 //! [`cell_kind`] decides which by a `match` on the recorded method, so that a new kind of
 //! cell is one more arm.
 
@@ -44,6 +50,9 @@ pub enum CellKind {
         /// `[x0, y0, x1, y1]` of light `i`'s rectangle.
         rects: Vec<[usize; 4]>,
     },
+    /// Power-diagram cells of the lights' directions and `power_offset`s, after the separated
+    /// emitters' own pixels.
+    Power,
 }
 
 /// The kind of cell of `rules`, from its recorded method. [`Error::InvalidInput`] for an
@@ -58,6 +67,7 @@ pub fn cell_kind(rules: &RuleSet) -> Result<CellKind> {
     match method {
         Method::Lloyd | Method::Incremental | Method::Interleaved => Ok(CellKind::Voronoi),
         Method::MedianCut | Method::VarianceMin => rectangles(rules),
+        Method::Balanced | Method::BalancedInterleaved => Ok(CellKind::Power),
     }
 }
 
@@ -133,6 +143,16 @@ fn owners_of(map: &EnvMap, rules: &RuleSet, rule_index: usize, kind: &CellKind, 
                 }
             }
             Ok(out)
+        }
+        CellKind::Power => {
+            let (rw, rh) = (rules.source.width, rules.source.height);
+            if (rw, rh) != (w, h) {
+                return Err(Error::invalid_input(
+                    map.error_context(),
+                    format!("the {} rule's cells are pixels of the {rw}x{rh} map it was built on, this map is {w}x{h}", rules.method_name()),
+                ));
+            }
+            Ok(super::balanced::rule_pixel_owners(map, rule))
         }
     }
 }
