@@ -23,8 +23,9 @@
 //! **Stopping rule at pixel granularity**: the masses are piecewise constant in ψ, jumping
 //! by one pixel's mass when a boundary crosses a pixel centre, so a cell can only be matched
 //! to within about half the mass of the heaviest pixel on its boundary. Cell `i` is matched
-//! when `|μ_i − ν_i| ≤ max(tol_rel · ν_i, ½ g_i)`, with `g_i` the heaviest pixel (lighter
-//! than `ν`) within the band of its boundary ([`PowerCells::boundary_pixel_mass`]).
+//! when `|μ_i − ν_i| ≤ max(tol_rel · ν_i, min(½ g_i, 5% ν_i))`, with `g_i` the heaviest pixel
+//! (lighter than `ν`) within the band of its boundary ([`PowerCells::boundary_pixel_mass`]);
+//! the line search measures only the error beyond that allowance.
 //!
 //! **Empty cells**: KMT's method needs every cell non-empty at the start. A site whose cell
 //! is empty gets its offset raised just enough to win the pixel under it (its own centroid's
@@ -52,6 +53,11 @@ pub struct SolveReport {
 /// Halvings of the Newton step before the solve gives up (on pixels the masses are piecewise
 /// constant: below about a pixel's worth of mass no step helps).
 const MAX_HALVINGS: usize = 10;
+
+/// The pixel-granularity allowance is at most this fraction of the target, so a matched
+/// cell stays within 5% of its target however heavy its boundary pixels (the balanced
+/// rules' bound is 10%).
+pub const GRANULARITY_CAP: f64 = 0.05;
 
 /// Attempts at giving every empty cell the pixel under its site.
 const MAX_REPAIRS: usize = 4;
@@ -101,35 +107,35 @@ pub fn water_fill(masses: &mut [f64], total: f64, k: usize) -> f64 {
     }
 }
 
-/// Cell `c`'s target under share `nu`: its heaviest pixel when that exceeds the share.
+/// Cell `c`'s target under share `nu`: the share. Pixels heavier than it are the caller's
+/// to take out first (the balanced method makes them single-pixel cells), so every target
+/// is reachable; a per-cell target that followed the heaviest pixel would jump as pixels
+/// change cells and break the line search.
 #[inline]
-fn target_of(c: &Moments, nu: f64) -> f64 {
-    if c.max_pixel_mass > nu {
-        c.max_pixel_mass
-    } else {
-        nu
-    }
+fn target_of(_c: &Moments, nu: f64) -> f64 {
+    nu
 }
 
-/// `(‖(|μ − ν| − tol)₊‖₂, max_i |μ_i − ν_i|/ν_i, min_i μ_i, all matched, empty cells)`.
-fn errors(pc: &PowerCells, nu: f64, tol_rel: f64) -> (f64, f64, f64, bool, usize) {
-    let (mut sq, mut rel, mut mn, mut ok, mut empty) = (0.0f64, 0.0f64, f64::INFINITY, true, 0usize);
+/// `([‖(|μ − ν| − tol)₊‖₂, ‖μ − ν‖₂], max_i |μ_i − ν_i|/ν_i, min_i μ_i, all matched, empty cells)`.
+fn errors(pc: &PowerCells, nu: f64, tol_rel: f64) -> ([f64; 2], f64, f64, bool, usize) {
+    let (mut sq, mut full, mut rel, mut mn, mut ok, mut empty) = (0.0f64, 0.0f64, 0.0f64, f64::INFINITY, true, 0usize);
     for (i, c) in pc.cells.iter().enumerate() {
         let t = target_of(c, nu);
         let e = (c.mass - t).abs();
         let g = pc.boundary_pixel_mass.get(i).copied().unwrap_or(0.0);
         let g = if g > nu { 0.0 } else { g };
-        let tol = (tol_rel * t).max(0.5 * g);
+        let tol = (tol_rel * t).max((0.5 * g).min(GRANULARITY_CAP * t));
         // The line search's norm counts only what is reachable: the error beyond the cell's
         // tolerance (a dead zone), so steps are not spent on pixel granularity.
         let excess = (e - tol).max(0.0);
         sq += excess * excess;
+        full += e * e;
         rel = rel.max(e / t);
         mn = mn.min(c.mass);
         empty += (c.mass <= 0.0) as usize;
         ok &= e <= tol;
     }
-    (sq.sqrt(), rel, mn, ok, empty)
+    ([sq.sqrt(), full.sqrt()], rel, mn, ok, empty)
 }
 
 /// Raises the offset of every empty cell just enough that its site wins the pixel under it.
@@ -187,7 +193,8 @@ pub fn solve_offsets(field: &PixelField, directions: &[Vec3], offsets: &mut [f64
             let trial: Vec<f64> = offsets.iter().zip(&delta).map(|(p, d)| p + tau * d).collect();
             let tc = eval(&trial, &mut rep);
             let (tn, trel, _, tok, tempty) = errors(&tc, share, tol_rel);
-            if kept(&tc) && tn <= (1.0 - 0.5 * tau) * norm {
+            // KMT's decrease, on either the error beyond the allowance or the whole error.
+            if kept(&tc) && (tn[0] <= (1.0 - 0.5 * tau) * norm[0] || tn[1] <= (1.0 - 0.5 * tau) * norm[1]) {
                 accepted = Some((trial, tc, tn, trel, tok, tempty));
                 break;
             }
