@@ -121,14 +121,14 @@ fn build_refuses_options_its_method_ignores() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("r.json");
     let refused: [(&str, &[&str], &str); 12] = [
-        ("incremental", &["-m", "4"], "-m 4: incremental does not use it (it is for --method interleaved)"),
+        ("incremental", &["-m", "4"], "-m 4: incremental does not use it (it is for --method interleaved and balanced-interleaved)"),
         ("lloyd", &["--rules", "4"], "-m 4: lloyd does not use it"),
         ("median-cut", &["--rounds", "2"], "--rounds 2: median-cut does not use it (it is for --method interleaved)"),
         ("incremental", &["--alpha", "0.05"], "--alpha 0.05: incremental does not use it"),
         ("lloyd", &["--steering", "exact"], "--steering exact: lloyd does not use it (it is for --method incremental and interleaved)"),
         ("lloyd", &["--schedule", "scaled"], "--schedule scaled: lloyd does not use it"),
         ("variance-min", &["--steering", "coarse"], "--steering coarse: variance-min does not use it"),
-        ("median-cut", &["--threshold-deg", "2"], "--threshold-deg 2: median-cut does not use it (it is for --method lloyd, incremental and interleaved)"),
+        ("median-cut", &["--threshold-deg", "2"], "--threshold-deg 2: median-cut does not use it (it is for --method lloyd, incremental, interleaved and the balanced methods)"),
         ("variance-min", &["--seed", "3"], "--seed 3: variance-min does not use it"),
         ("median-cut", &["--max-iterations", "10"], "--max-iterations 10: median-cut does not use it"),
         ("median-cut", &["--history", "h.csv"], "--history: median-cut has no relaxation history"),
