@@ -261,6 +261,13 @@ fn summary(a: &BuildArgs, params: &BuildParams, output: &Path, out: &BuildOutput
         let which = if method == Method::Interleaved { " of the initial rule" } else { "" };
         text.push_str(&format!("\nnote: the iteration cap ({}) was reached before every decentration{which} fell below θ_T", a.max_iterations));
     }
+    // The balanced methods: equal energies are their point; say when the cells fell short.
+    if let Some(ratio) = s.get("power_max_weight_ratio").and_then(|v| v.as_f64()).filter(|&r| r > 1.1) {
+        let rounds = s.get("lloyd_rounds").and_then(|v| v.as_u64()).unwrap_or(0);
+        text.push_str(&format!(
+            "\nnote: the equal-energy cells did not converge: the power cells' largest weight is {ratio:.2}× their share after {rounds} Lloyd rounds (the weights are still the exact integrals of the cells; see docs/RESULTS.md, \"Balanced rules\")"
+        ));
+    }
     text
 }
 
