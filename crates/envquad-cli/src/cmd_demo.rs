@@ -234,7 +234,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
         "\nPreprocessing is the rule construction (single rule: incremental scheme; interleaved: §4.2, k = 4 rounds). \
          Render seconds are the image loop alone; the efficiency is 1 / (MSE × render seconds), higher is better at equal time. \
          quad-stratified draws one shadow ray per cell of the single rule, proportionally to the luminance inside the cell (unbiased). \
-         The insets zoom 4× into the {cw}×{ch} window where the single rule's error is largest (a shadow edge; outlined in each panel). Every render uses the same eye rays (same seed and spp), so RMSE measures the \
+         The insets zoom 4× into the {cw}×{ch} window where the single rule's error times the reference's contrast is largest (a shadow edge; outlined in each panel). Every render uses the same eye rays (same seed and spp), so RMSE measures the \
          shadow-ray estimator, not anti-aliasing noise. The reference is rqmc with env sampling at {reference_rays} shadow rays per \
          eye ray ({}× the comparison's 32), lowered from `envquad render --method reference`'s default 256 to keep the demo near a \
          minute on two cores; its own noise adds to every RMSE above. Total demo time {:.1} s.\n",

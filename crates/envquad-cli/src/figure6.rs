@@ -120,23 +120,43 @@ pub fn tabulate(rows: &[Row], reference: &envquad::image::RgbImage, dir: &Path, 
     Ok((md, csv, errors))
 }
 
-/// The top-left corner of the `cw × ch` window (stepped by a quarter window) where
-/// Σ |a − b| over the pixels is largest: where a biased render's shadows differ most.
+/// The top-left corner of the `cw × ch` window (stepped by a quarter window) that best shows
+/// how a render `a` errs along an edge of the reference `b` — a shadow edge, where a rule's
+/// banding and Monte Carlo's noise differ most visibly: the window maximizing
+/// Σ |a − b| · Σ |∇ Y_b| (the render's error times the reference's luminance contrast), so
+/// that neither a flat region with a small bias nor an edge the render gets right is chosen.
+/// Windows holding a pixel brighter than 1.5× the reference's median luminance are passed
+/// over: they hold the lit object (its silhouette is the strongest edge of the picture, but
+/// not a shadow), while the ground, lit or shadowed, stays near or below the median.
 pub fn worst_window(a: &envquad::image::RgbImage, b: &envquad::image::RgbImage, cw: usize, ch: usize) -> (usize, usize) {
     let (w, h) = (a.width, a.height);
     let (cw, ch) = (cw.clamp(1, w), ch.clamp(1, h));
-    let mut best = (0.0, (0, 0));
+    let lum = |p: [f32; 3]| 0.2126 * p[0] as f64 + 0.7152 * p[1] as f64 + 0.0722 * p[2] as f64;
+    let grad = |x: usize, y: usize| {
+        let c = lum(b.get(x, y));
+        let dx = if x + 1 < w { (lum(b.get(x + 1, y)) - c).abs() } else { 0.0 };
+        let dy = if y + 1 < h { (lum(b.get(x, y + 1)) - c).abs() } else { 0.0 };
+        dx + dy
+    };
+    let mut lums: Vec<f64> = b.data.iter().map(|&p| lum(p)).collect();
+    lums.sort_by(f64::total_cmp);
+    let bright = 1.5 * lums.get(lums.len() / 2).copied().unwrap_or(0.0);
+    let mut best = (-1.0, (0, 0));
     for y0 in (0..=h - ch).step_by((ch / 4).max(1)) {
-        for x0 in (0..=w - cw).step_by((cw / 4).max(1)) {
-            let mut sum = 0.0;
+        'window: for x0 in (0..=w - cw).step_by((cw / 4).max(1)) {
+            let (mut err, mut edge) = (0.0, 0.0);
             for y in y0..y0 + ch {
                 for x in x0..x0 + cw {
+                    if lum(b.get(x, y)) > bright && best.0 >= 0.0 {
+                        continue 'window;
+                    }
                     let (p, q) = (a.get(x, y), b.get(x, y));
-                    sum += (0..3).map(|c| (p[c] as f64 - q[c] as f64).abs()).sum::<f64>();
+                    err += (0..3).map(|c| (p[c] as f64 - q[c] as f64).abs()).sum::<f64>();
+                    edge += grad(x, y);
                 }
             }
-            if sum > best.0 {
-                best = (sum, (x0, y0));
+            if err * edge > best.0 {
+                best = (err * edge, (x0, y0));
             }
         }
     }
