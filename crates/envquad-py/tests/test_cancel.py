@@ -16,6 +16,16 @@ import pytest
 import envquad
 
 
+@pytest.fixture(autouse=True)
+def sigint_raises():
+    """Ctrl-C raises KeyboardInterrupt during each test. A shell starts a background job with
+    SIGINT ignored, and Python then leaves it ignored (CI may run the tests so): these tests
+    send themselves SIGINT, so they install Python's default handler and restore the old one."""
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)
+
+
 def big_sky():
     rng = np.random.default_rng(3)
     return envquad.EnvMap.from_array(rng.random((512, 1024, 3), dtype=np.float32))
@@ -62,7 +72,8 @@ def test_ctrl_c_stops_a_render(shared):
     m = envquad.EnvMap.from_array(np.ones((64, 128, 3), np.float32))
     sent = interrupt_after(0.5)
     with pytest.raises(KeyboardInterrupt):
-        envquad.render(m, mesh, method="reference", width=1920, height=1080, spp=64)
+        # About a minute if not stopped (so a failure ends on its own).
+        envquad.render(m, mesh, method="reference", width=960, height=540, spp=16)
     assert time.perf_counter() - sent["t"] < 20
 
 
