@@ -68,3 +68,13 @@ fn dwaa_chunk_claiming_a_16_megapixel_line_is_refused() {
         Ok(img) => panic!("read a {}x{} image from a corrupt file", img.image.width, img.image.height),
     }
 }
+
+/// Found by the rule_json target: a rule file's own strings reached the error verbatim, so a
+/// `format` holding a newline made a two-line error. File text is quoted escaped.
+#[test]
+fn a_rule_files_strings_are_escaped_in_its_errors() {
+    let text = r#"{"format": "\nvquad.rule", "version": 1}"#;
+    let e = envquad::rule::rule_from_json(text, std::path::Path::new("r.json")).unwrap_err().to_string();
+    assert!(!e.contains('\n'), "{e:?}");
+    assert!(e.contains("r.json") && e.contains("\\nvquad.rule"), "{e}");
+}

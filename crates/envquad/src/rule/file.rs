@@ -107,7 +107,7 @@ pub(crate) fn parse_rule_document(text: &str) -> std::result::Result<RuleSet, St
     let format = doc.format.as_ref().ok_or("missing field 'format'")?;
     let format = format.as_str().ok_or("missing field 'format'")?;
     if format != FORMAT_NAME {
-        return Err(format!("'format' is '{format}', expected '{FORMAT_NAME}'"));
+        return Err(format!("'format' is '{}', expected '{FORMAT_NAME}'", format.escape_debug()));
     }
     let version = doc.version.as_ref().ok_or("missing field 'version'")?;
     let version = version.as_u64().ok_or("'version' is not an integer")?;
@@ -376,14 +376,14 @@ fn check_source(s: &RuleSource) -> std::result::Result<(), String> {
     if let Some(c) = &s.color {
         if crate::io::ColorSpace::parse(&c.working_space).is_none() {
             let names: Vec<&str> = crate::io::ColorSpace::ALL.iter().map(|c| c.name()).collect();
-            return Err(format!("source.color.working_space: '{}' is not a working space (expected one of {})", c.working_space, names.join(", ")));
+            return Err(format!("source.color.working_space: '{}' is not a working space (expected one of {})", c.working_space.escape_debug(), names.join(", ")));
         }
     }
     if s.up != "y" && s.up != "z" {
-        return Err(format!("source.up: '{}' is not an up axis (expected 'y' or 'z')", s.up));
+        return Err(format!("source.up: '{}' is not an up axis (expected 'y' or 'z')", s.up.escape_debug()));
     }
     if crate::envmap::Projection::parse(&s.projection).is_err() {
-        return Err(format!("source.projection: unknown projection '{}' (expected one of {})", s.projection, crate::envmap::Projection::names()));
+        return Err(format!("source.projection: unknown projection '{}' (expected one of {})", s.projection.escape_debug(), crate::envmap::Projection::names()));
     }
     if !s.rotate_deg.is_finite() {
         return Err(format!("source.rotate_deg: {} is not a finite number of degrees", s.rotate_deg));
