@@ -5,7 +5,7 @@ mod common;
 
 use envquad::construct::balanced::rule_pixel_owners;
 use envquad::construct::emitters::find_emitters;
-use envquad::construct::{build, BuildParams, Method, Norm};
+use envquad::construct::{build, BuildParams, Method, Norm, PixelField};
 use envquad::envmap::{EnvMap, Projection};
 use envquad::image::RgbImage;
 use envquad::rule::RuleSet;
@@ -73,7 +73,7 @@ fn a_disc_sun_is_separated_exactly() {
             assert!((w - mean).abs() <= 0.006 * mean, "N = {n}: {w} vs mean {mean}");
         }
         // The recorded partition (emitter runs + power offsets) reproduces every weight.
-        let owners = rule_pixel_owners(&map, &out.rules.rules[0]);
+        let owners = rule_pixel_owners(&PixelField::new(&map, Norm::Luminance), &out.rules.rules[0]);
         let mut w = vec![[0.0f64; 3]; n];
         for y in 0..map.height() {
             for x in 0..map.width() {
@@ -182,7 +182,7 @@ fn balanced_lights_sit_at_their_cells_centroids() {
         let p = BuildParams { max_iterations: iterations, ..balanced(n) };
         let out = build(&map, &p, None).unwrap();
         let rule = &out.rules.rules[0];
-        let owners = rule_pixel_owners(&map, rule);
+        let owners = rule_pixel_owners(&PixelField::new(&map, Norm::Luminance), rule);
         let (w, h) = (map.width(), map.height());
         let mut sums = vec![([0.0f64; 3], Vec3::ZERO); rule.lights.len()];
         for y in 0..h {

@@ -56,6 +56,14 @@ pub enum CellKind {
     Power,
 }
 
+impl CellKind {
+    /// Whether the partition is found on a moment pyramid over the map (Voronoi and power
+    /// cells), built once and shared by every rule of a set.
+    fn needs_field(&self) -> bool {
+        matches!(self, CellKind::Voronoi | CellKind::Power)
+    }
+}
+
 /// The kind of cell of `rules`, from its recorded method. [`Error::InvalidInput`] for an
 /// unknown method name or a peer's rule without valid `method.regions_px`.
 pub fn cell_kind(rules: &RuleSet) -> Result<CellKind> {
@@ -101,7 +109,7 @@ fn rectangles(rules: &RuleSet) -> Result<CellKind> {
 /// rule whose rectangles are not of `map`'s lat-long grid.
 pub fn pixel_owners(map: &EnvMap, rules: &RuleSet, rule_index: usize) -> Result<Vec<u32>> {
     let kind = cell_kind(rules)?;
-    let field = matches!(kind, CellKind::Voronoi).then(|| PixelField::new(map, Norm::Luminance));
+    let field = kind.needs_field().then(|| PixelField::new(map, Norm::Luminance));
     owners_of(map, rules, rule_index, &kind, field.as_ref())
 }
 
@@ -110,7 +118,7 @@ pub fn pixel_owners(map: &EnvMap, rules: &RuleSet, rule_index: usize) -> Result<
 pub fn all_pixel_owners(map: &EnvMap, rules: &RuleSet) -> Result<Vec<Vec<u32>>> {
     map.check_shape()?;
     let kind = cell_kind(rules)?;
-    let field = matches!(kind, CellKind::Voronoi).then(|| PixelField::new(map, Norm::Luminance));
+    let field = kind.needs_field().then(|| PixelField::new(map, Norm::Luminance));
     (0..rules.rules.len()).map(|j| owners_of(map, rules, j, &kind, field.as_ref())).collect()
 }
 
@@ -119,7 +127,7 @@ fn owners_of(map: &EnvMap, rules: &RuleSet, rule_index: usize, kind: &CellKind, 
     let (w, h) = (map.width(), map.height());
     match kind {
         CellKind::Voronoi => {
-            let field = field.expect("a Voronoi partition has its pyramid");
+            let field = field.expect("a Voronoi partition has its pyramid (CellKind::needs_field)");
             if rule.lights.is_empty() {
                 return Ok(vec![NO_OWNER; w * h]);
             }
@@ -153,7 +161,7 @@ fn owners_of(map: &EnvMap, rules: &RuleSet, rule_index: usize, kind: &CellKind, 
                     format!("the {} rule's cells are pixels of the {rw}x{rh} map it was built on, this map is {w}x{h}", rules.method_name()),
                 ));
             }
-            Ok(super::balanced::rule_pixel_owners(map, rule))
+            Ok(super::balanced::rule_pixel_owners(field.expect("a power partition has its pyramid"), rule))
         }
     }
 }

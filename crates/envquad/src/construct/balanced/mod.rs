@@ -313,12 +313,12 @@ pub(crate) fn build_balanced(map: &EnvMap, p: &BuildParams) -> Result<BuildOutpu
 /// cell (sites = the other lights' [`Light::site`], offsets = their `power_offset`) that wins at
 /// its centre — the partition the rule's weights were integrated over. Works for any rule:
 /// one without emitters or offsets gives its Voronoi cells.
-pub fn rule_pixel_owners(map: &EnvMap, rule: &Rule) -> Vec<u32> {
-    let field = PixelField::new(map, Norm::Luminance);
+pub fn rule_pixel_owners(field: &PixelField, rule: &Rule) -> Vec<u32> {
+    let map = field.map();
     let power: Vec<usize> = (0..rule.lights.len()).filter(|&i| rule.lights[i].emitter_px.is_none()).collect();
     let dirs: Vec<Vec3> = power.iter().map(|&i| rule.lights[i].site()).collect();
     let psi: Vec<f64> = power.iter().map(|&i| rule.lights[i].power_offset).collect();
-    let mut owners: Vec<u32> = pixel_owners(&field, PowerSites { directions: &dirs, offsets: &psi }).into_iter().map(|o| if o == u32::MAX { o } else { power[o as usize] as u32 }).collect();
+    let mut owners: Vec<u32> = pixel_owners(field, PowerSites { directions: &dirs, offsets: &psi }).into_iter().map(|o| if o == u32::MAX { o } else { power[o as usize] as u32 }).collect();
     let w = map.width();
     for (i, l) in rule.lights.iter().enumerate() {
         for &[y, x0, x1] in l.emitter_px.iter().flatten() {
