@@ -542,7 +542,7 @@ fn figure6_tables(a: &CompareArgs, scenes: Vec<PreparedScene>, (width, height): 
         let reference = rows.last().expect("reference").out.image.clone();
         let exposure = auto_exposure_stops(&reference);
         let extra = serde_json::json!({ "scene": name, "mesh": mesh_name, "map": map.source.file, "resolution": [width, height], "spp": a.spp });
-        let (table, scene_csv, errors) = tabulate(&rows, &reference, &dir, exposure, &extra)?;
+        let (table, scene_csv, errors) = tabulate(&rows, &reference, &dir, exposure, &extra, None)?;
         // The demo's figure: every render side by side, then the single and interleaved rules.
         let overlay = |set: &RuleSet, cells: bool| rule_overlay(map, set, &OverlayOptions { width: 1024, cells, ..Default::default() });
         let ((sw, sh, single_px), (iw, ih, inter_px)) = (overlay(&single, true), overlay(&inter, false));

@@ -17,7 +17,7 @@ use clap::Args;
 use envquad::construct::{build, BuildParams, Method};
 use envquad::envmap::EnvMap;
 use envquad::render::figure::{compose, resize, Panel};
-use envquad::render::{auto_exposure_stops, Background, RenderMethod, RenderSettings, SceneAccel};
+use envquad::render::{auto_exposure_stops, compare, Background, RenderMethod, RenderSettings, SceneAccel};
 use envquad::rule::RuleSet;
 use envquad::scene::{load_mesh, parse_mesh_bytes, FramingOptions, Scene, TriangleMesh};
 use envquad::viz::{rule_overlay, OverlayOptions};
@@ -144,7 +144,13 @@ fn build_rule(map: &EnvMap, method: Method, n: usize, m: usize, seed: u64, threa
 }
 
 /// The files the demo writes into its folder.
-const OUTPUT_FILES: [&str; 7] = ["rule_single.json", "rule_interleaved.json", "rule_single.png", "rule_interleaved.png", "figure6.png", "results.md", "results.csv"];
+const OUTPUT_FILES: [&str; 9] = ["rule_single.json", "rule_interleaved.json", "rule_balanced.json", "rule_balanced_interleaved.json", "rule_single.png", "rule_interleaved.png", "figure6.png", "results.md", "results.csv"];
+
+/// XOR-ed into the seed of the reference's second half: its own scrambles.
+const SECOND_REFERENCE_SCRAMBLE: u64 = 0x0005_eed2;
+
+/// The renders of the balanced rules (beside the paper's), by file stem.
+const BALANCED_FILES: [&str; 2] = ["quad-balanced", "quad-balanced-interleaved"];
 
 /// `demo --json`'s object (see [`DemoArgs::json`]).
 #[allow(clippy::too_many_arguments)]
@@ -203,8 +209,8 @@ fn check_args(a: &DemoArgs, reference_rays: usize) -> Result<()> {
     if a.out.is_dir() {
         let renders = [RenderMethod::Rqmc, RenderMethod::Quad, RenderMethod::QuadPerturbed, RenderMethod::QuadInterleaved, RenderMethod::QuadStratified, RenderMethod::Reference];
         let mut files: Vec<PathBuf> = OUTPUT_FILES.iter().map(|f| a.out.join(f)).collect();
-        for method in renders {
-            files.extend(crate::cmd_render::output_paths(&a.out.join(format!("{}.exr", method.name()))));
+        for stem in renders.iter().map(|m| m.name()).chain(BALANCED_FILES) {
+            files.extend(crate::cmd_render::output_paths(&a.out.join(format!("{stem}.exr"))));
         }
         let outputs: Vec<(&str, &Path)> = files.iter().map(|f| ("--out", f.as_path())).collect();
         let inputs: Vec<(&str, &Path)> = [("--env", &a.env), ("--mesh", &a.mesh)].into_iter().filter_map(|(what, p)| p.as_deref().map(|p| (what, p))).collect();
@@ -218,6 +224,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
     let (width, height, spp) = if a.quick { (160, 120, 4) } else { (640, 480, 16) };
     let reference_rays = a.reference_rays.unwrap_or(64);
     let (n, m, s_rqmc) = (32, 16, 32);
+    let reference_half = reference_rays.div_ceil(2);
     check_args(&a, reference_rays)?;
     // The map and the mesh are read, and the map checked to hold the rules, before the
     // output folder is made: a bad input leaves nothing behind.
@@ -234,12 +241,16 @@ pub fn run(a: DemoArgs) -> Result<()> {
     let path = |f: &str| a.out.join(f);
 
     if !a.quiet {
-        eprintln!("building rules: single N = {n}, interleaved M = {m} × N = {n} ...");
+        eprintln!("building rules: single N = {n}, interleaved M = {m} × N = {n}, balanced N = {n} and M = {m} × N = {n} ...");
     }
     let (single, single_s) = build_rule(&map, Method::Incremental, n, 1, a.seed, a.threads)?;
     let (inter, inter_s) = build_rule(&map, Method::Interleaved, n, m, a.seed, a.threads)?;
+    let (balanced, balanced_s) = build_rule(&map, Method::Balanced, n, 1, a.seed, a.threads)?;
+    let (bal_inter, bal_inter_s) = build_rule(&map, Method::BalancedInterleaved, n, m, a.seed, a.threads)?;
     envquad::rule::write_rule_file(&path("rule_single.json"), &single)?;
     envquad::rule::write_rule_file(&path("rule_interleaved.json"), &inter)?;
+    envquad::rule::write_rule_file(&path("rule_balanced.json"), &balanced)?;
+    envquad::rule::write_rule_file(&path("rule_balanced_interleaved.json"), &bal_inter)?;
     let overlay = |set: &RuleSet, cells: bool| rule_overlay(&map, set, &OverlayOptions { width: 1024, cells, ..Default::default() });
     let (ow, oh, single_px) = overlay(&single, true);
     envquad::io::write_png_rgb8(&path("rule_single.png"), ow, oh, &single_px)?;
@@ -254,10 +265,26 @@ pub fn run(a: DemoArgs) -> Result<()> {
         job(RenderMethod::QuadPerturbed, "perturbed rule", Some(&single), single_s, n),
         job(RenderMethod::QuadInterleaved, "interleaved rule", Some(&inter), inter_s, n),
         job(RenderMethod::QuadStratified, "stratified in the rule's cells", Some(&single), single_s, n),
-        job(RenderMethod::Reference, "reference", None, 0.0, reference_rays),
+        Job::new(RenderMethod::Quad, "balanced", "balanced rule", BALANCED_FILES[0], Some(&balanced), balanced_s, n),
+        Job::new(RenderMethod::QuadInterleaved, "balanced-interleaved", "balanced interleaved rule", BALANCED_FILES[1], Some(&bal_inter), bal_inter_s, n),
+        job(RenderMethod::Reference, "reference", None, 0.0, reference_half),
     ];
-    let rows = render_jobs(&scene, &accel, &map, &settings, jobs, a.seed, a.quiet)?;
-    let reference = rows.last().expect("six renders").out.image.clone();
+    let mut rows = render_jobs(&scene, &accel, &map, &settings, jobs, a.seed, a.quiet)?;
+    // The reference: two halves with independent scrambles (same eye rays), averaged; its own
+    // RMSE is half the RMSE between them.
+    let second = render_jobs(&scene, &accel, &map, &settings, vec![job(RenderMethod::Reference, "reference", None, 0.0, reference_rays - reference_half)], a.seed ^ SECOND_REFERENCE_SCRAMBLE, a.quiet)?;
+    let second = &second.first().expect("one render").out;
+    let first = rows.last_mut().expect("eight renders");
+    let reference_rmse = 0.5 * compare(&first.out.image, &second.image)?.rmse;
+    let (w1, w2) = (reference_half as f32 / reference_rays as f32, (reference_rays - reference_half) as f32 / reference_rays as f32);
+    for (p, q) in first.out.image.data.iter_mut().zip(&second.image.data) {
+        *p = [0, 1, 2].map(|c| w1 * p[c] + w2 * q[c]);
+    }
+    let s2 = &second.stats;
+    let s = &mut first.out.stats;
+    (s.shadow_rays, s.shadow_rays_culled, s.seconds) = (s.shadow_rays + s2.shadow_rays, s.shadow_rays_culled + s2.shadow_rays_culled, s.seconds + s2.seconds);
+    first.shadow_rays_per_eye_ray = reference_rays;
+    let reference = first.out.image.clone();
     let exposure = auto_exposure_stops(&reference);
 
     // Images, errors, the figure.
@@ -269,7 +296,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
         crate::common::count(rows[0].out.stats.threads, "thread")
     );
     let extra = serde_json::json!({ "resolution": [width, height], "spp": spp });
-    let (table, csv, errors) = tabulate(&rows, &reference, &a.out, exposure, &extra)?;
+    let (table, csv, errors) = tabulate(&rows, &reference, &a.out, exposure, &extra, (reference_rays >= 2).then_some(reference_rmse))?;
     // The table names methods by their command-line names; rqmc's says what it is.
     md.push_str(&table.replacen("| rqmc |", "| rqmc: Monte Carlo with environment importance sampling |", 1));
     // The rule pictures' maps, without their legend strips.
@@ -279,13 +306,16 @@ pub fn run(a: DemoArgs) -> Result<()> {
     let (cw, ch) = ((width / 16).max(1), (height / 16).max(1)); // write_figure's inset window
 
     md.push_str(&format!(
-        "\nPreprocessing is the rule construction (single rule: incremental scheme; interleaved: §4.2, k = 4 rounds). \
+        "\nPreprocessing is the rule construction (single rule: incremental scheme; interleaved: §4.2, k = 4 rounds; balanced: compact emitters \
+         separated, the rest in equal-energy power cells, and M such rules for balanced-interleaved; docs/FORMAT.md, \"Balanced rules\"). \
          Render seconds are the image loop alone; the efficiency is 1 / (MSE × render seconds), higher is better at equal time. \
          quad-stratified draws one shadow ray per cell of the single rule, proportionally to the luminance inside the cell (unbiased). \
          The insets zoom 4× into the {cw}×{ch} window where the single rule's error times the reference's contrast is largest (a shadow edge; outlined in each panel). Every render uses the same eye rays (same seed and spp), so RMSE measures the \
          shadow-ray estimator, not anti-aliasing noise. The reference is rqmc with env sampling at {reference_rays} shadow rays per \
          eye ray ({}× the comparison's 32), lowered from `envquad render --method reference`'s default 256 to keep the demo near a \
-         minute on two cores; its own noise adds to every RMSE above. Total demo time {:.1} s.\n",
+         minute on two cores: the mean of two halves with independent scrambles, whose own RMSE, half the RMSE between them \
+         ({reference_rmse:.4e}), adds to every RMSE above in squares; the last two columns take it out, √(RMSE² − {reference_rmse:.4e}²). \
+         Total demo time {:.1} s.\n",
         reference_rays / s_rqmc,
         t_start.elapsed().as_secs_f64()
     ));
@@ -299,9 +329,9 @@ pub fn run(a: DemoArgs) -> Result<()> {
         say(md.trim_end());
     }
     say(&format!("wrote to {}:", folder_display(&a.out)));
-    say("  figure6.png                      the comparison (rqmc, single, perturbed, interleaved, stratified, reference, rules)");
-    say("  {rqmc,quad,quad-perturbed,quad-interleaved,quad-stratified,reference}.{exr,png,json}   the renders");
-    say("  rule_single.{json,png}, rule_interleaved.{json,png}   the rules and their pictures");
+    say("  figure6.png                      the comparison (rqmc, single, perturbed, interleaved, stratified, balanced, balanced interleaved, reference, rules)");
+    say("  {rqmc,quad,quad-perturbed,quad-interleaved,quad-stratified,quad-balanced,quad-balanced-interleaved,reference}.{exr,png,json}   the renders");
+    say("  rule_single.{json,png}, rule_interleaved.{json,png}   the rules and their pictures; rule_balanced.json, rule_balanced_interleaved.json");
     say("  results.md, results.csv          build and render times, shadow rays per pixel, RMSE against the reference, efficiency");
     Ok(())
 }

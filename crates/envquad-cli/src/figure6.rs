@@ -68,9 +68,22 @@ pub fn render_jobs<'a>(scene: &Scene, accel: &SceneAccel, map: &EnvMap, settings
 
 /// The Markdown table and CSV of `rows` against `reference` (rows that are the reference
 /// get no error), writing each render's EXR, PNG and JSON sidecar into `dir`.
-pub fn tabulate(rows: &[Row], reference: &envquad::image::RgbImage, dir: &Path, exposure: f32, extra: &serde_json::Value) -> Result<(String, String, Vec<Option<f64>>)> {
-    let mut md = String::from("| method | preprocessing s | render s | shadow rays / eye ray | shadow rays / pixel | culled | RMSE vs reference | relative MSE | efficiency 1/(MSE·s) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-    let mut csv = String::from("method,preprocessing_s,render_s,shadow_rays_per_eye_ray,shadow_rays_per_pixel,culled_fraction,rmse,relative_mse,efficiency\n");
+///
+/// With `reference_rmse` (the reference's own RMSE, estimated from two independent halves),
+/// the table adds each render's RMSE less that noise, `√max(0, RMSE² − RMSE_ref²)` (an
+/// estimator's error and the reference's are independent, so their squares add), and the
+/// equal-time efficiency of that corrected error.
+pub fn tabulate(rows: &[Row], reference: &envquad::image::RgbImage, dir: &Path, exposure: f32, extra: &serde_json::Value, reference_rmse: Option<f64>) -> Result<(String, String, Vec<Option<f64>>)> {
+    let corrected = |rmse: f64| reference_rmse.map(|r| (rmse * rmse - r * r).max(0.0).sqrt());
+    let mut md = String::from("| method | preprocessing s | render s | shadow rays / eye ray | shadow rays / pixel | culled | RMSE vs reference | relative MSE | efficiency 1/(MSE·s) |");
+    let mut csv = String::from("method,preprocessing_s,render_s,shadow_rays_per_eye_ray,shadow_rays_per_pixel,culled_fraction,rmse,relative_mse,efficiency");
+    if reference_rmse.is_some() {
+        md.push_str(" RMSE less the reference's noise | its efficiency |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+        csv.push_str(",rmse_less_reference_noise,efficiency_less_reference_noise\n");
+    } else {
+        md.push_str("\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+        csv.push('\n');
+    }
     let mut errors = Vec::new();
     for r in rows {
         let is_ref = r.job.method == RenderMethod::Reference;
@@ -94,8 +107,15 @@ pub fn tabulate(rows: &[Row], reference: &envquad::image::RgbImage, dir: &Path, 
         // preprocessing, shown apart).
         let efficiency = 1.0 / (err.rmse * err.rmse * s.seconds.max(1e-9));
         let (rmse, rel, eff) = if is_ref { ("—".to_string(), "—".to_string(), "—".to_string()) } else { (format!("{:.4e}", err.rmse), format!("{:.4e}", err.relative_mse), format!("{efficiency:.3e}")) };
+        let corr = corrected(err.rmse).filter(|_| !is_ref);
+        let corr_eff = corr.map(|c| 1.0 / (c * c * s.seconds.max(1e-9)));
+        let (corr_md, corr_csv) = match (reference_rmse, corr, corr_eff) {
+            (None, _, _) => (String::new(), String::new()),
+            (Some(_), Some(c), Some(e)) => (format!(" {c:.4e} | {e:.3e} |"), format!(",{c:.9e},{e:.6e}")),
+            (Some(r), _, _) => (format!(" (own noise {r:.4e}) | — |"), ",,".to_string()),
+        };
         md.push_str(&format!(
-            "| {} | {:.2} | {:.2} | {} | {:.0} | {:.1}% | {rmse} | {rel} | {eff} |\n",
+            "| {} | {:.2} | {:.2} | {} | {:.0} | {:.1}% | {rmse} | {rel} | {eff} |{corr_md}\n",
             r.job.name,
             r.job.preprocess_s,
             s.seconds,
@@ -104,7 +124,7 @@ pub fn tabulate(rows: &[Row], reference: &envquad::image::RgbImage, dir: &Path, 
             100.0 * s.culled_fraction()
         ));
         csv.push_str(&format!(
-            "{},{:.6},{:.6},{},{:.3},{:.6},{},{},{}\n",
+            "{},{:.6},{:.6},{},{:.3},{:.6},{},{},{}{corr_csv}\n",
             crate::common::csv_field(&r.job.name),
             r.job.preprocess_s,
             s.seconds,

@@ -1,4 +1,4 @@
-//! `envquad demo --quick`: every promised file, and the table with the four methods.
+//! `envquad demo --quick`: every promised file, and the table with Figure 6's methods and the balanced rules.
 
 use std::process::Command;
 
@@ -10,11 +10,11 @@ fn quick_demo_writes_everything_it_promises() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains(out.to_str().unwrap()) && text.contains("figure6.png"), "{text}");
-    let mut files = vec!["figure6.png", "results.md", "results.csv", "rule_single.json", "rule_single.png", "rule_interleaved.json", "rule_interleaved.png"]
+    let mut files = vec!["figure6.png", "results.md", "results.csv", "rule_single.json", "rule_single.png", "rule_interleaved.json", "rule_interleaved.png", "rule_balanced.json", "rule_balanced_interleaved.json"]
         .into_iter()
         .map(String::from)
         .collect::<Vec<_>>();
-    for m in ["rqmc", "quad", "quad-perturbed", "quad-interleaved", "quad-stratified", "reference"] {
+    for m in ["rqmc", "quad", "quad-perturbed", "quad-interleaved", "quad-stratified", "quad-balanced", "quad-balanced-interleaved", "reference"] {
         for ext in ["exr", "png", "json"] {
             files.push(format!("{m}.{ext}"));
         }
@@ -30,7 +30,7 @@ fn quick_demo_writes_everything_it_promises() {
     let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"));
-    for m in ["rqmc", "quad", "quad-perturbed", "quad-interleaved", "quad-stratified"] {
+    for m in ["rqmc", "quad", "quad-perturbed", "quad-interleaved", "quad-stratified", "balanced", "balanced-interleaved"] {
         let r = rows.iter().find(|r| r[0] == m).unwrap_or_else(|| panic!("no row for {m}:\n{csv}"));
         let rmse: f64 = r[col("rmse")].parse().unwrap();
         assert!(rmse > 0.0 && rmse.is_finite(), "{m}: {rmse}");

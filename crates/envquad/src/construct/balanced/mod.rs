@@ -37,7 +37,7 @@ use crate::construct::emitters::{cell_radius_rad, find_emitters, heavy_pixels, w
 use crate::construct::output::{cone_angles_deg, method_of, source_of, weight_stats};
 use crate::construct::power::{equal_share, pixel_owners, solve_offsets, PowerCells, PowerSites};
 use crate::construct::voronoi::pyramid::{Moments, PixelField};
-use crate::construct::{check_counts, check_finite_total, BuildOutput, BuildParams, Method, Norm};
+use crate::construct::{check_counts, check_finite_total, BuildOutput, BuildParams, Method};
 use crate::envmap::EnvMap;
 use crate::error::Result;
 use crate::random::Pcg32;
