@@ -18,6 +18,7 @@ mod cmd_export;
 mod cmd_info;
 mod cmd_render;
 mod cmd_show;
+mod cmd_view;
 mod common;
 mod figure6;
 mod stdio;
@@ -57,6 +58,8 @@ enum Command {
     Export(cmd_export::ExportArgs),
     /// Copy a map to a float EXR that carries a rule in its header (attribute envquadRule).
     Embed(cmd_embed::EmbedArgs),
+    /// Write a static page (three.js, no server needed) showing the map, its lights and a mesh lit by K shadowed lights plus the residual.
+    View(cmd_view::ViewArgs),
 }
 
 fn main() {
@@ -77,6 +80,7 @@ fn main() {
         Command::Compare(a) => cmd_compare::run(a),
         Command::Export(a) => cmd_export::run(a),
         Command::Embed(a) => cmd_embed::run(a),
+        Command::View(a) => cmd_view::run(a),
     };
     if let Err(e) = result {
         eprintln!("envquad: {}", one_line(&e.to_string()));

@@ -9,6 +9,7 @@
 //! text out, never the whole file in memory):
 //! [`mitsuba`], [`pbrt`], [`blender`], [`usd`], [`gltf`], [`threejs`], [`threejs_scene`], [`babylon`], [`csv`].
 //! `docs/EXPORTS.md` documents every format, its units and how to load it next to the map.
+//! [`page`] writes a static page that shows a rule in three.js (`envquad view`).
 //!
 //! ```
 //! use envquad::export::{export, select_lights, ExportOptions, RuleChoice, Target};
@@ -38,6 +39,7 @@ pub mod embed;
 pub mod frame;
 pub mod gltf;
 pub mod mitsuba;
+pub mod page;
 pub mod pbrt;
 pub mod readers;
 pub mod threejs;
