@@ -168,7 +168,8 @@ def open_check(name):
     require(not errors, f"console errors: {errors[:5]}")
     warnings = [m for m in out["console"] if m["type"] == "warning"]
     STATE.setdefault("first_frames", []).append((name, out["first_frame_ms"]))
-    return f"first frame at {out['first_frame_ms']:.0f} ms (performance.now(); target <= 2000 ms, not asserted), {len(warnings)} console warnings, {out['renderer']}"
+    return (f"first frame at {out['first_frame_ms']:.0f} ms (performance.now(); target <= 2000 ms, not asserted; three.js imported at {out['three_imported_ms']:.0f} ms), "
+            f"{len(warnings)} console warnings, {out['renderer']}")
 
 
 def build_pages():

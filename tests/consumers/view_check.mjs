@@ -37,6 +37,7 @@ try {
   await page.waitForSelector('body[data-ready="1"]', { timeout: 60000 });
   out.ready_wall_ms = Date.now() - t0;
   out.first_frame_ms = await page.evaluate(() => globalThis.envquadView.firstFrameMs);
+  out.three_imported_ms = await page.evaluate(() => globalThis.envquadView.threeImportedMs);
   out.renderer = await page.evaluate(() => {
     const gl = document.getElementById('scene').getContext('webgl2');
     const ext = gl && gl.getExtension('WEBGL_debug_renderer_info');

@@ -19,7 +19,8 @@ use serde_json::{json, Value};
 pub const ALBEDO: f64 = 0.5;
 
 /// The linear display value an unshadowed ground point gets under the whole map:
-/// `exposure = DISPLAY_GROUND / (ALBEDO · Y(E_up) / π)`, fixed for every `k`.
+/// `exposure = DISPLAY_GROUND / (ALBEDO · Y(E_up) / π)`, fixed for every `k` (with
+/// `Y(∫ L dω)/4` for `Y(E_up)` where that is over 20 times `Y(E_up)`).
 pub const DISPLAY_GROUND: f64 = 0.3;
 
 /// The most shadowed lights the page offers (the slider's top; the rest stay in the probe).
@@ -79,7 +80,11 @@ pub fn view_data(map: &EnvMap, sel: &Selection, rule_label: &str, map_png: (&str
     let r = sel.residual.as_ref().unwrap_or(&none);
     let sh_three = sh2::rotated(&r.windowed_sh2(), &THREEJS.tool_from_canonical);
     let e_up = irradiance_all_lights(sel, Vec3::Y);
-    let exposure = DISPLAY_GROUND / (ALBEDO * luminance(e_up) / std::f64::consts::PI).max(f64::MIN_POSITIVE);
+    // A map that barely lights the ground (lit from below) is exposed for the mean irradiance
+    // over all orientations, ∫ L dω / 4, instead.
+    let quarter = luminance(sel.total_rgb) / 4.0;
+    let e_ref = if luminance(e_up) >= 0.05 * quarter { luminance(e_up) } else { quarter };
+    let exposure = DISPLAY_GROUND / (ALBEDO * e_ref / std::f64::consts::PI).max(f64::MIN_POSITIVE);
     let k_max = sel.lights.len().min(MAX_SHADOWED);
     json!({
         "generator": generator,

@@ -179,6 +179,7 @@ globalThis.envquadViewStart = function envquadViewStart(THREE, data) {
   const api = {
     data,
     firstFrameMs: NaN,
+    threeImportedMs: globalThis.envquadThreeImportedMs ?? NaN,
     get k() { return k; },
     setK(kk) { k = clampK(kk); kInput.value = String(k); refresh(); },
     setMesh(name) { meshName = name === 'sphere' ? 'sphere' : 'knot'; meshSelect.value = meshName; refresh(); },
