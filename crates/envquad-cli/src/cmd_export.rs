@@ -90,13 +90,32 @@ pub fn run(a: ExportArgs) -> Result<()> {
     if let Some(note) = envquad::export::readers::rgbe_note(&set.source, a.target) {
         eprintln!("envquad: note: {rule_name}: {note}");
     }
+    // glTF carries a budgeted rule's residual as an EXT_lights_image_based light, its specular
+    // cube from the residual map (read here) or, for sh2, from the SH.
+    let world_from_rule = WorldFromEnv::new(up, a.rotate_deg);
+    let ibl = match (&selection.residual, a.target) {
+        (Some(r), Target::Gltf) => {
+            let map = match (r.kind, &r.map_file) {
+                (envquad::rule::ResidualKind::Map, Some(name)) => Some(read_residual_map(&a.rule, name, &set.source)?),
+                _ => None,
+            };
+            envquad::export::gltf_ibl::build(r, map.as_ref(), &world_from_rule, &opts)
+        }
+        _ => None,
+    };
     // A budgeted rule's lights are only part of the map: say so where the target leaves the rest out.
-    if let (Some(r), false) = (&set.residual, matches!(a.target, Target::ThreejsScene | Target::Babylon)) {
+    if let (Some(r), false) = (&set.residual, matches!(a.target, Target::ThreejsScene | Target::Babylon) || ibl.is_some()) {
         let lum = |c: [f64; 3]| 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
         let share = if lum(set.total_rgb) > 0.0 { 100.0 * lum(r.total_rgb) / lum(set.total_rgb) } else { 0.0 };
         eprintln!("envquad: warning: {rule_name}: a budgeted rule: its residual ({share:.1}% of the luminance) is not in a {} export, only the lights; --to threejs-scene and --to babylon carry it (docs/EXPORTS.md)", a.target.name());
     }
-    if to_stdout {
+    if let Some(ibl) = &ibl {
+        if to_stdout {
+            envquad::export::export_gltf_ibl_to(&selection, &opts, ibl, &mut std::io::stdout().lock())?;
+        } else {
+            envquad::export::export_gltf_ibl_to_file(&a.output, &selection, &opts, ibl)?;
+        }
+    } else if to_stdout {
         // Streamed (the export of a large rule is never held whole), after every check.
         envquad::export::export_to(&selection, a.target, &opts, &mut std::io::stdout().lock())?;
     } else {
@@ -111,6 +130,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
             "choice": selection.choice,
             "map": selection.map,
             "rotation": selection.rotation,
+            "image_based_light": ibl.as_ref().map(|i| serde_json::json!({ "specular_image_size": i.size, "mips": i.mips.len(), "intensity": i.intensity, "specular": i.source })),
         });
         println!("{j}");
     } else if !a.quiet {
@@ -120,4 +140,18 @@ pub fn run(a: ExportArgs) -> Result<()> {
         crate::stdio::say(to_stdout, &format!("wrote {} ({}): {described}", crate::stdio::shown_output(&a.output), a.target));
     }
     Ok(())
+}
+
+/// The residual map `name` of the rule at `rule` (the rule file records it relative to its
+/// own folder; from standard input, relative to the working folder), placed in the frame
+/// the rule was built in (`source.up`, `source.rotate_deg`). A missing or unreadable file is
+/// an error naming it and the rule.
+fn read_residual_map(rule: &std::path::Path, name: &str, source: &envquad::rule::RuleSource) -> Result<envquad::envmap::EnvMap> {
+    let base = if crate::stdio::is_dash(rule) { std::path::Path::new(".") } else { rule.parent().unwrap_or(std::path::Path::new(".")) };
+    let path = base.join(name);
+    let opts = envquad::envmap::LoadOptions { up: UpAxis::parse(&source.up).unwrap_or_default(), rotate_deg: source.rotate_deg, ..Default::default() };
+    if !path.is_file() {
+        return Err(Error::invalid_input(path.display().to_string(), format!("the residual map of {} (residual.map \"{name}\") is missing: rebuild the rule with --residual map, or export it with --to babylon / threejs-scene (SH only)", crate::stdio::shown(rule))));
+    }
+    envquad::envmap::load(&path, &opts)
 }

@@ -34,12 +34,16 @@
 pub mod babylon;
 pub mod blender;
 pub mod csv;
+pub mod cube;
 pub mod embed;
 pub mod frame;
 pub mod gltf;
+pub mod gltf_ibl;
 pub mod mitsuba;
 pub mod pbrt;
+pub mod prefilter;
 pub mod readers;
+pub mod rgbd;
 pub mod threejs;
 pub mod threejs_scene;
 pub mod usd;
@@ -343,7 +347,7 @@ pub fn select_lights(set: &RuleSet, choice: RuleChoice, world_from_rule: &WorldF
 }
 
 /// `w` as a row-major matrix (its columns are the images of the axes).
-fn rotation_matrix(w: &WorldFromEnv) -> [[f64; 3]; 3] {
+pub(crate) fn rotation_matrix(w: &WorldFromEnv) -> [[f64; 3]; 3] {
     let cols = [Vec3::X, Vec3::Y, Vec3::Z].map(|e| w.apply(e));
     [[cols[0].x, cols[1].x, cols[2].x], [cols[0].y, cols[1].y, cols[2].y], [cols[0].z, cols[1].z, cols[2].z]]
 }
@@ -437,6 +441,28 @@ pub fn export_to(selection: &Selection, target: Target, opts: &ExportOptions, w:
 pub fn export_to_file(path: &Path, selection: &Selection, target: Target, opts: &ExportOptions) -> Result<()> {
     check_exportable(selection, opts)?;
     crate::io::write_atomically(path, |w| write_target(selection, target, opts, w))
+}
+
+/// The `gltf` export with a budgeted rule's image-based light ([`gltf_ibl::build`]) to `w`;
+/// errors as [`export_to`]'s.
+pub fn export_gltf_ibl_to(selection: &Selection, opts: &ExportOptions, ibl: &gltf_ibl::GltfIbl, w: &mut dyn std::io::Write) -> Result<()> {
+    check_exportable(selection, opts)?;
+    write_gltf_ibl(selection, opts, ibl, w).map_err(|e| Error::io(Path::new("export"), e))
+}
+
+/// [`export_gltf_ibl_to`] a file at `path`, atomically: the one `.gltf` holds the images too,
+/// so a failed write leaves nothing.
+pub fn export_gltf_ibl_to_file(path: &Path, selection: &Selection, opts: &ExportOptions, ibl: &gltf_ibl::GltfIbl) -> Result<()> {
+    check_exportable(selection, opts)?;
+    crate::io::write_atomically(path, |w| write_gltf_ibl(selection, opts, ibl, w))
+}
+
+fn write_gltf_ibl(selection: &Selection, opts: &ExportOptions, ibl: &gltf_ibl::GltfIbl, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+    let mut buffered = std::io::BufWriter::with_capacity(1 << 16, w);
+    let mut s = Sink::new(&mut buffered);
+    gltf::document_with(selection, opts, Some(ibl), &mut s);
+    s.finish()?;
+    std::io::Write::flush(&mut buffered)
 }
 
 fn check_exportable(selection: &Selection, opts: &ExportOptions) -> Result<()> {
