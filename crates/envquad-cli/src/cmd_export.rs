@@ -107,7 +107,8 @@ pub fn run(a: ExportArgs) -> Result<()> {
     if let (Some(r), false) = (&set.residual, matches!(a.target, Target::ThreejsScene | Target::Babylon) || ibl.is_some()) {
         let lum = |c: [f64; 3]| 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
         let share = if lum(set.total_rgb) > 0.0 { 100.0 * lum(r.total_rgb) / lum(set.total_rgb) } else { 0.0 };
-        eprintln!("envquad: warning: {rule_name}: a budgeted rule: its residual ({share:.1}% of the luminance) is not in a {} export, only the lights; --to threejs-scene and --to babylon carry it (docs/EXPORTS.md)", a.target.name());
+        let carriers = if r.kind == envquad::rule::ResidualKind::None { "--residual none keeps only its total, so no export carries it" } else { "--to threejs-scene, --to babylon and --to gltf carry it" };
+        eprintln!("envquad: warning: {rule_name}: a budgeted rule: its residual ({share:.1}% of the luminance) is not in a {} export, only the lights; {carriers} (docs/EXPORTS.md)", a.target.name());
     }
     if let Some(ibl) = &ibl {
         if to_stdout {
