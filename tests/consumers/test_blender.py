@@ -32,6 +32,8 @@ from _common import (REC709, Checks, analytic_irradiance, export, fixture_embedd
 import bpy
 from mathutils import Vector
 
+import _blender
+
 W = work_dir("blender")
 NORMALS = [(0, 1, 0), (1, 0, 0), (0, 0, -1), (-0.58, 0.5, 0.8), (0.6, -0.2, -0.8)]
 RES, SPP = 16, 64
@@ -50,21 +52,7 @@ def load_script(path):
 
 
 def fresh_scene():
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    sc = bpy.context.scene
-    sc.render.engine = "CYCLES"
-    sc.cycles.device = "CPU"
-    sc.cycles.samples = SPP
-    sc.cycles.use_adaptive_sampling = False
-    sc.cycles.use_denoising = False
-    sc.cycles.max_bounces = 0
-    sc.cycles.pixel_filter_type = "BOX"
-    sc.render.resolution_x = sc.render.resolution_y = RES
-    sc.render.resolution_percentage = 100
-    sc.render.image_settings.file_format = "OPEN_EXR"
-    sc.render.image_settings.color_depth = "32"
-    sc.view_settings.view_transform = "Standard"
-    return sc
+    return _blender.fresh_scene(bpy.ops.wm.read_factory_settings, SPP, RES)
 
 
 def black_world(sc):

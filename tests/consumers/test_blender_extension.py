@@ -44,6 +44,8 @@ os.environ["BLENDER_USER_SCRIPTS"] = str(W / "scripts")
 import bpy  # noqa: E402
 from mathutils import Vector  # noqa: E402
 
+import _blender  # noqa: E402
+
 RES, SPP, SIGMAS = 32, 64, 6
 EXTENSION_SRC = ROOT / "crates" / "envquad-py" / "blender"
 
@@ -94,21 +96,7 @@ def check_install():
 def fresh_scene():
     # read_homefile, not read_factory_settings: the factory settings would also reset the
     # preferences, and with them turn the installed extension off.
-    bpy.ops.wm.read_homefile(use_empty=True)
-    sc = bpy.context.scene
-    sc.render.engine = "CYCLES"
-    sc.cycles.device = "CPU"
-    sc.cycles.samples = SPP
-    sc.cycles.use_adaptive_sampling = False
-    sc.cycles.use_denoising = False
-    sc.cycles.max_bounces = 0
-    sc.cycles.pixel_filter_type = "BOX"
-    sc.render.resolution_x = sc.render.resolution_y = RES
-    sc.render.resolution_percentage = 100
-    sc.render.image_settings.file_format = "OPEN_EXR"
-    sc.render.image_settings.color_depth = "32"
-    sc.view_settings.view_transform = "Standard"
-    return sc
+    return _blender.fresh_scene(bpy.ops.wm.read_homefile, SPP, RES)
 
 
 def map_world(sc, strength=1.0, rotation_deg=None, interpolation="Linear"):

@@ -103,8 +103,18 @@ pub fn run(a: ExportArgs) -> Result<()> {
         }
         _ => None,
     };
+    // Blender puts a residual map on the World: the script names it relative to itself.
+    let mut selection = selection;
+    let blender_world = a.target == Target::Blender && !to_stdout && set.residual.as_ref().is_some_and(|r| r.kind == envquad::rule::ResidualKind::Map);
+    if blender_world {
+        if let Some(r) = selection.residual.as_mut() {
+            if let Some(name) = &r.map_file {
+                r.map_file = Some(residual_map_from(&a.rule, name, &a.output));
+            }
+        }
+    }
     // A budgeted rule's lights are only part of the map: say so where the target leaves the rest out.
-    if let (Some(r), false) = (&set.residual, matches!(a.target, Target::ThreejsScene | Target::Babylon) || ibl.is_some()) {
+    if let (Some(r), false) = (&set.residual, matches!(a.target, Target::ThreejsScene | Target::Babylon) || ibl.is_some() || blender_world) {
         let lum = |c: [f64; 3]| 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
         let share = if lum(set.total_rgb) > 0.0 { 100.0 * lum(r.total_rgb) / lum(set.total_rgb) } else { 0.0 };
         let carriers = if r.kind == envquad::rule::ResidualKind::None { "--residual none keeps only its total, so no export carries it" } else { "--to threejs-scene, --to babylon and --to gltf carry it" };
@@ -155,4 +165,17 @@ fn read_residual_map(rule: &std::path::Path, name: &str, source: &envquad::rule:
         return Err(Error::invalid_input(path.display().to_string(), format!("the residual map of {} (residual.map \"{name}\") is missing: rebuild the rule with --residual map, or export it with --to babylon / threejs-scene (SH only)", crate::stdio::shown(rule))));
     }
     envquad::envmap::load(&path, &opts)
+}
+
+/// The residual map `name` (relative to the rule's folder) as the script at `output` names
+/// it: its file name when both lie in one folder, else its absolute path.
+fn residual_map_from(rule: &std::path::Path, name: &str, output: &std::path::Path) -> String {
+    let dir = |p: &std::path::Path| p.parent().map(|d| if d.as_os_str().is_empty() { std::path::Path::new(".") } else { d }).unwrap_or(std::path::Path::new(".")).to_path_buf();
+    let map = dir(rule).join(name);
+    let (Ok(m), Ok(o)) = (std::fs::canonicalize(&map), std::fs::canonicalize(dir(output))) else { return map.display().to_string() };
+    if m.parent() == Some(o.as_path()) {
+        m.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| m.display().to_string())
+    } else {
+        m.display().to_string()
+    }
 }

@@ -20,6 +20,12 @@
 //! read it too; `DESCRIPTION` says what the lights are (the only text from the rule file, as an
 //! escaped Python string literal: never inside the docstring); `create()` makes the objects, `use_map_as_world(path)` sets the map up as the
 //! World's Environment Texture.
+//!
+//! A budgeted rule with a residual map (`--residual map`) adds `RESIDUAL_MAP` (the map's path,
+//! relative to the script's folder unless absolute) and `use_residual_as_world()`, which puts
+//! that map on the World in the same frame: the Suns cast the shadows of the part of the map
+//! they carry, the World lights the rest, and nothing is counted twice. Run as a script, such a
+//! file does both. `RESIDUAL_MAP` is `None` for every other rule.
 
 use super::frame::quat_from_z_to;
 use super::text::{Sink, list3, num, py_string};
@@ -68,7 +74,10 @@ pub fn script(sel: &Selection, opts: &ExportOptions, s: &mut Sink) {
             if i + 1 < sel.lights.len() { "," } else { "" }
         ));
     }
-    s.push_str("]\n\n\n");
+    s.push_str("]\n\n");
+    let residual_map = sel.residual.as_ref().filter(|r| r.kind == crate::rule::ResidualKind::Map).and_then(|r| r.map_file.as_deref());
+    s.push_str("# A budgeted rule's residual map (the map less the lights' emitters), relative to this file's\n# folder unless absolute; None when the rule has none. use_residual_as_world() puts it on the World.\n");
+    s.push_str(&format!("RESIDUAL_MAP = {}\n\n\n", residual_map.map_or("None".to_string(), py_string)));
     s.push_str(
         r#"def create(collection_name=COLLECTION, scene=None):
     """Creates the Sun lights in the collection `collection_name` (linked to the scene),
@@ -126,8 +135,24 @@ def use_map_as_world(path, strength=1.0, interpolation="Linear", scene=None):
     return world
 
 
+def use_residual_as_world(path=None, strength=1.0, interpolation="Linear", scene=None):
+    """Makes the budgeted rule's residual map (`path`, default RESIDUAL_MAP beside this file)
+    the World, as use_map_as_world does: with create()'s Suns it is the whole map, the Suns
+    carrying the part whose shadows matter. Raises ValueError for a rule without one."""
+    import os
+
+    path = path or RESIDUAL_MAP
+    if path is None:
+        raise ValueError("this rule has no residual map (build it with --residual map)")
+    if not os.path.isabs(path):
+        path = os.path.join(os.path.dirname(os.path.abspath(__file__)), path)
+    return use_map_as_world(path, strength=strength, interpolation=interpolation, scene=scene)
+
+
 if __name__ == "__main__":
     create()
+    if RESIDUAL_MAP is not None:
+        use_residual_as_world()
 "#,
     );
 }

@@ -1,0 +1,27 @@
+"""bpy helpers shared by the Blender checks (test_blender.py, test_blender_extension.py,
+test_blender_world.py): a fresh scene set up for Cycles' deterministic, unfiltered renders."""
+
+import bpy
+
+
+def fresh_scene(reset, spp, res):
+    """Empties the file with `reset` (bpy.ops.wm.read_factory_settings, or read_homefile where
+    the preferences must survive: the factory settings would turn an installed extension off),
+    then sets Cycles on the CPU to `spp` samples without adaptive sampling or denoising, direct
+    light only (max_bounces 0), a box pixel filter, `res`² pixels, 32-bit float EXR output and
+    the Standard view transform. Returns the scene."""
+    reset(use_empty=True)
+    sc = bpy.context.scene
+    sc.render.engine = "CYCLES"
+    sc.cycles.device = "CPU"
+    sc.cycles.samples = spp
+    sc.cycles.use_adaptive_sampling = False
+    sc.cycles.use_denoising = False
+    sc.cycles.max_bounces = 0
+    sc.cycles.pixel_filter_type = "BOX"
+    sc.render.resolution_x = sc.render.resolution_y = res
+    sc.render.resolution_percentage = 100
+    sc.render.image_settings.file_format = "OPEN_EXR"
+    sc.render.image_settings.color_depth = "32"
+    sc.view_settings.view_transform = "Standard"
+    return sc
