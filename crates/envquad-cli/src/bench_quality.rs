@@ -94,7 +94,7 @@ impl Row {
 }
 
 /// Error of `img` against `reference`: RMSE, relative mean bias and its standard error.
-fn errors(img: &RgbImage, reference: &RgbImage) -> (f64, f64, f64) {
+pub(crate) fn errors(img: &RgbImage, reference: &RgbImage) -> (f64, f64, f64) {
     let n = (img.data.len() * 3) as f64;
     let (mut sq, mut diff, mut diff2, mut sum_ref) = (0.0, 0.0, 0.0, 0.0);
     for (a, b) in img.data.iter().zip(&reference.data) {
@@ -112,8 +112,21 @@ fn errors(img: &RgbImage, reference: &RgbImage) -> (f64, f64, f64) {
     ((sq / n).sqrt(), diff / s, se / s)
 }
 
-fn mean_of(img: &RgbImage) -> f64 {
+pub(crate) fn mean_of(img: &RgbImage) -> f64 {
     img.data.iter().map(|p| p.iter().map(|&v| v as f64).sum::<f64>()).sum::<f64>() / (3 * img.data.len()).max(1) as f64
+}
+
+/// The converged shadowed reference of `scene` under `map`: the mean of two `reference`
+/// renders (rqmc, env sampling, `rays` shadow rays per eye ray) with independent scrambles,
+/// and its own RMSE, half the RMSE between the two.
+pub(crate) fn reference_image(scene: &Scene, accel: &SceneAccel, map: &EnvMap, settings: &RenderSettings, rays: usize, seed: u64) -> Result<(RgbImage, f64)> {
+    let one = |seed: u64| -> Result<RgbImage> {
+        let l = make_lighting(RenderMethod::Reference, None, map, RqmcSampling::Env, rays, seed)?;
+        Ok(render(scene, accel, l.as_ref(), map, settings, None)?.image)
+    };
+    let (r1, r2) = (one(seed)?, one(seed ^ 0x0005_eed2)?);
+    let reference = RgbImage::from_data(r1.width, r1.height, r1.data.iter().zip(&r2.data).map(|(a, b)| [0, 1, 2].map(|c| 0.5 * (a[c] + b[c]))).collect());
+    Ok((reference, 0.5 * errors(&r1, &r2).0))
 }
 
 /// Runs the sweep over `maps` × `meshes`, writes `quality.csv`, `summary.md` and the plots
@@ -154,11 +167,7 @@ pub fn run_quality(maps: &[EnvMap], meshes: &[(String, TriangleMesh)], cfg: &Qua
                 let o = render(&scene, &accel, l.as_ref(), map, &settings, None)?;
                 Ok((o, l.samples_per_evaluation(), prep))
             };
-            // The reference: the mean of two independent ones; its RMSE is half theirs.
-            let (r1, _, _) = draw(RenderMethod::Reference, None, cfg.reference_rays, cfg.seed)?;
-            let (r2, _, _) = draw(RenderMethod::Reference, None, cfg.reference_rays, cfg.seed ^ 0x0005_eed2)?;
-            let reference = RgbImage::from_data(r1.image.width, r1.image.height, r1.image.data.iter().zip(&r2.image.data).map(|(a, b)| [0, 1, 2].map(|c| 0.5 * (a[c] + b[c]))).collect());
-            let ref_rmse = 0.5 * errors(&r1.image, &r2.image).0;
+            let (reference, ref_rmse) = reference_image(&scene, &accel, map, &settings, cfg.reference_rays, cfg.seed)?;
             let ref_mean = mean_of(&reference);
             eprintln!("{map_name} / {mesh_name}: reference {} shadow rays per eye ray, RMSE {ref_rmse:.3e} ({:.2}% of its mean)", cfg.reference_rays, 100.0 * ref_rmse / ref_mean);
             let mut push = |k: usize, method: &str, estimator: &str, m: usize, o: &envquad::render::RenderOutput, rays: usize, build_s: f64, irr: Option<f64>| {
@@ -293,7 +302,7 @@ fn plots(rows: &[Row], out: &Path) -> Result<()> {
     Ok(())
 }
 
-fn file_stem(name: &str) -> String {
+pub(crate) fn file_stem(name: &str) -> String {
     let base = name.rsplit(['/', ':']).next().unwrap_or(name);
     let base = base.split('.').next().unwrap_or(base);
     base.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' || c == '_' { c } else { '_' }).collect()

@@ -37,6 +37,14 @@ pub struct BenchArgs {
     /// rqmc with env sampling against K lights, on every map and mesh; needs --out.
     #[arg(long)]
     pub quality: bool,
+    /// With --quality: the real-time measure instead (docs/results/budget.md): budgeted rules
+    /// at F = 1, 2, 4, 8, median cut plus SH, EEVEE's sun extraction and Filament's dominant
+    /// light, each rendered as an engine does (K lights shadowed, the SH2 residual unshadowed)
+    /// against the converged shadowed reference; default grid 64×48, 4 eye rays, K = 1, 2,
+    /// 4, 8, 16, 2 × 256 reference rays (--full: 160×120, 16, 2 × 2048); writes realtime.csv,
+    /// realtime.md and plots/realtime_* into --out.
+    #[arg(long, requires = "quality")]
+    pub realtime: bool,
     /// With --quality: the full grid (192×144, 16 eye rays, K = 1 … 256, 2 × 2048 reference
     /// rays) instead of the cheap default (96×72, 4 eye rays, K = 1, 4, 16, 64, 2 × 512).
     #[arg(long, requires = "quality")]
@@ -427,6 +435,9 @@ fn figure3(maps: &[EnvMap], max_n: usize, csv: &std::path::Path, json: bool) -> 
 fn quality(a: BenchArgs) -> Result<()> {
     use crate::bench_quality::{run_quality, QualityConfig};
     let out = a.out.clone().ok_or_else(|| Error::invalid_argument("--quality needs --out DIR for its CSV, summary and plots"))?;
+    if a.realtime {
+        return realtime(a, out);
+    }
     let mut cfg = if a.full { QualityConfig::full() } else { QualityConfig::quick() };
     if !a.lights.is_empty() {
         cfg.lights = a.lights.clone();
@@ -469,4 +480,57 @@ fn quality(a: BenchArgs) -> Result<()> {
         meshes.push((name, envquad::scene::load_mesh(p)?));
     }
     run_quality(&maps, &meshes, &cfg, &out)
+}
+
+/// The maps (the embedded one without any) and meshes (the embedded Spot without any) of a
+/// `--quality` run, each map checked to hold `kmax` lights.
+fn quality_inputs(a: &BenchArgs, kmax: usize) -> Result<(Vec<EnvMap>, Vec<(String, envquad::scene::TriangleMesh)>)> {
+    let mut maps = Vec::new();
+    if a.maps.is_empty() {
+        maps.push(load_embedded(&a.map_opts)?);
+    }
+    for p in &a.maps {
+        maps.push(crate::common::load_map_quietly(Some(p), &a.map_opts)?);
+    }
+    for map in &maps {
+        let total = envquad::construct::PixelField::new(map, Default::default()).total;
+        check_map_holds(map, &total, kmax, "bench --quality")?;
+    }
+    let mut meshes = Vec::new();
+    if a.meshes.is_empty() {
+        meshes.push((crate::cmd_demo::EMBEDDED_MESH_NAME.to_string(), crate::cmd_demo::embedded_mesh()?));
+    }
+    for p in &a.meshes {
+        let name = p.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| p.display().to_string());
+        meshes.push((name, envquad::scene::load_mesh(p)?));
+    }
+    Ok((maps, meshes))
+}
+
+/// `--quality --realtime`: [`crate::bench_realtime::run_realtime`] with the grid's overrides.
+fn realtime(a: BenchArgs, out: PathBuf) -> Result<()> {
+    use crate::bench_realtime::{run_realtime, RealtimeConfig};
+    let mut cfg = if a.full { RealtimeConfig::full() } else { RealtimeConfig::quick() };
+    if !a.lights.is_empty() {
+        cfg.lights = a.lights.clone();
+    }
+    if let Some(s) = &a.size {
+        let wh = s.split_once('x').and_then(|(w, h)| Some((w.parse::<usize>().ok()?, h.parse::<usize>().ok()?))).filter(|&(w, h)| w > 0 && h > 0);
+        (cfg.width, cfg.height) = wh.ok_or_else(|| Error::invalid_argument(format!("--size: expected WxH with positive integers, got '{s}'")))?;
+    }
+    if let Some(spp) = a.spp {
+        cfg.spp = spp;
+    }
+    if let Some(r) = a.reference_rays {
+        cfg.reference_rays = r;
+    }
+    if cfg.spp == 0 || cfg.reference_rays == 0 || cfg.lights.contains(&0) {
+        return Err(Error::invalid_argument("--spp, --reference-rays and every --lights K must be at least 1"));
+    }
+    cfg.threads = a.threads;
+    if out.exists() && !out.is_dir() {
+        return Err(Error::io(&out, std::io::Error::new(std::io::ErrorKind::AlreadyExists, "exists and is not a folder")));
+    }
+    let (maps, meshes) = quality_inputs(&a, 1)?;
+    run_realtime(&maps, &meshes, &cfg, &out)
 }

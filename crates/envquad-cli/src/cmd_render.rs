@@ -46,8 +46,10 @@ pub struct RenderArgs {
     /// quad (one rule, Eq. 2), quad-perturbed (§4.1), quad-interleaved (§4.2),
     /// quad-stratified (one ray per cell of the rule, drawn in the cell: unbiased), rqmc (the
     /// paper's baseline), reference (rqmc, env sampling, 256 shadow rays per eye ray unless
-    /// --shadow-rays is given) [default: the scene file's, else quad-interleaved].
-    #[arg(long, value_parser = ["quad", "quad-perturbed", "quad-interleaved", "quad-stratified", "rqmc", "reference"])]
+    /// --shadow-rays is given), engine (a budgeted rule as a real-time engine draws it: its K
+    /// lights shadowed, its SH residual unshadowed; `quad` does the same for a budgeted rule)
+    /// [default: the scene file's, else engine for a budgeted --rule, else quad-interleaved].
+    #[arg(long, value_parser = ["quad", "quad-perturbed", "quad-interleaved", "quad-stratified", "rqmc", "reference", "engine"])]
     pub method: Option<String>,
     /// Eye rays per pixel, stratified jittered [default: the scene file's, else 16].
     #[arg(long)]
@@ -247,7 +249,15 @@ pub fn run(a: RenderArgs) -> Result<()> {
         Some(p) => Error::invalid_input(p.display().to_string(), m),
         None => Error::invalid_argument(m),
     };
-    let method_name = a.method.clone().or(defaults.method.clone()).unwrap_or_else(|| "quad-interleaved".into());
+    let rule_path = a.rule.clone().or(desc.as_ref().and_then(|d| d.rule.clone()));
+    // Without a method, a rule is read first: a budgeted rule (one with a residual) renders
+    // as an engine does, any other with quad-interleaved.
+    let mut early_rule = None;
+    if let (None, None, Some(p)) = (&a.method, &defaults.method, &rule_path) {
+        early_rule = Some(crate::common::read_rule(p)?);
+    }
+    let default_method = if early_rule.as_ref().is_some_and(|s: &envquad::rule::RuleSet| s.residual.is_some()) { "engine" } else { "quad-interleaved" };
+    let method_name = a.method.clone().or(defaults.method.clone()).unwrap_or_else(|| default_method.into());
     let method = RenderMethod::parse(&method_name).map_err(|e| scene_ctx(format!("[render] method: {}", e.to_string().trim_start_matches("invalid argument: "))))?;
     let sampling_name = a.sampling.clone().or(defaults.sampling.clone()).unwrap_or_else(|| "env".into());
     let sampling = RqmcSampling::parse(&sampling_name).map_err(|e| scene_ctx(format!("[render] sampling: {}", e.to_string().trim_start_matches("invalid argument: "))))?;
@@ -285,11 +295,11 @@ pub fn run(a: RenderArgs) -> Result<()> {
     let env_desc = desc.as_ref().and_then(|d| d.environment.clone());
     let mut map_opts = map_options(&a.map_opts, env_desc.as_ref());
     let map_path = a.env.clone().or(env_desc.map(|e| e.path));
-    let rule_path = a.rule.clone().or(desc.as_ref().and_then(|d| d.rule.clone()));
     // A rule read before the map, so that the map is decoded as the rule's was (--rgbe,
     // --color-space).
-    let rule_file = match (&rule_path, method.uses_rule()) {
-        (Some(p), true) => Some(crate::common::read_rule(p)?),
+    let rule_file = match (&rule_path, method.uses_rule(), early_rule) {
+        (Some(_), true, Some(set)) => Some(set),
+        (Some(p), true, None) => Some(crate::common::read_rule(p)?),
         _ => None,
     };
     if let Some(set) = &rule_file {

@@ -7,6 +7,7 @@
 mod build_batch;
 mod build_budget;
 mod bench_quality;
+mod bench_realtime;
 mod cmd_bench;
 mod cmd_build;
 mod cmd_compare;

@@ -36,7 +36,7 @@ pub const EMITTER_PEAK_FRACTION: f64 = 0.01;
 pub const EMITTER_COMPACTNESS: f64 = 0.5;
 
 /// One separated emitter.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Emitter {
     /// Its pixels as `[row, x_begin, x_end)` runs, sorted by row then `x_begin`.
     pub runs: Vec<[u32; 3]>,

@@ -218,8 +218,10 @@ pub fn render(
                                 }
                             }
                         }
+                        // The unshadowed ambient term of engine lighting (0 otherwise).
+                        let ambient = lighting.unshadowed_irradiance(&point);
                         for k in 0..3 {
-                            acc[k] += hit.albedo[k] / PI * sum[k];
+                            acc[k] += hit.albedo[k] / PI * (sum[k] + ambient[k]);
                         }
                     }
                     let inv = 1.0 / settings.spp as f64;

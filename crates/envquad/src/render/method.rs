@@ -1,6 +1,7 @@
 //! The rendering methods of `envquad render` and the estimators they stand for.
 
-use super::lighting::{DirectLighting, QuadratureLighting, QuadratureMode, RqmcLighting, RqmcSampling, StratifiedLighting};
+use super::lighting::{DirectLighting, EngineLighting, QuadratureLighting, QuadratureMode, RqmcLighting, RqmcSampling, StratifiedLighting};
+use crate::construct::budget::{build_budget, BudgetParams};
 use crate::construct::{build, BuildParams, Method};
 use crate::envmap::EnvMap;
 use crate::error::{Error, Result};
@@ -32,11 +33,15 @@ pub enum RenderMethod {
     /// at the same seed (otherwise its first points would be the `rqmc` image's own), while
     /// the eye rays are the same.
     Reference,
+    /// `engine`: what a real-time engine does with a budgeted rule — its `K` lights shadowed
+    /// plus its residual's windowed SH irradiance unshadowed ([`EngineLighting`]). A rule
+    /// without a residual gives its lights alone.
+    Engine,
 }
 
 impl RenderMethod {
     /// Every method, in the order of the paper's Figure 6 and then the reference.
-    pub const ALL: [RenderMethod; 6] = [RenderMethod::Rqmc, RenderMethod::Quad, RenderMethod::QuadPerturbed, RenderMethod::QuadInterleaved, RenderMethod::QuadStratified, RenderMethod::Reference];
+    pub const ALL: [RenderMethod; 7] = [RenderMethod::Rqmc, RenderMethod::Quad, RenderMethod::QuadPerturbed, RenderMethod::QuadInterleaved, RenderMethod::QuadStratified, RenderMethod::Reference, RenderMethod::Engine];
 
     /// The command-line name.
     pub fn name(self) -> &'static str {
@@ -47,17 +52,18 @@ impl RenderMethod {
             RenderMethod::QuadStratified => "quad-stratified",
             RenderMethod::Rqmc => "rqmc",
             RenderMethod::Reference => "reference",
+            RenderMethod::Engine => "engine",
         }
     }
     /// Parses a name written by [`RenderMethod::name`].
     pub fn parse(s: &str) -> Result<RenderMethod> {
         RenderMethod::ALL.into_iter().find(|m| m.name() == s).ok_or_else(|| {
-            Error::invalid_argument(format!("unknown method '{s}' (expected quad, quad-perturbed, quad-interleaved, quad-stratified, rqmc or reference)"))
+            Error::invalid_argument(format!("unknown method '{s}' (expected quad, quad-perturbed, quad-interleaved, quad-stratified, rqmc, reference or engine)"))
         })
     }
-    /// True for the methods that use a rule: the `quad*` methods.
+    /// True for the methods that use a rule: the `quad*` methods and `engine`.
     pub fn uses_rule(self) -> bool {
-        self.quadrature_mode().is_some() || self == RenderMethod::QuadStratified
+        self.quadrature_mode().is_some() || matches!(self, RenderMethod::QuadStratified | RenderMethod::Engine)
     }
     /// The quadrature mode of the `quad*` methods that put each weight in its light's
     /// direction (not `quad-stratified`).
@@ -85,10 +91,14 @@ impl RqmcSampling {
 /// Builds the rule a quadrature method needs when none is given: an incremental rule of
 /// `n` lights for `quad` and `quad-perturbed`, an interleaved rule of `m` × `n` lights for
 /// `quad-interleaved` (with [`BuildParams`]'s defaults otherwise); `quad-stratified`
-/// stratifies by the cells of an incremental rule of `n` lights.
+/// stratifies by the cells of an incremental rule of `n` lights; `engine` uses a budgeted
+/// rule of `K = n` lights with [`BudgetParams`]'s defaults.
 pub fn build_rule_for(method: RenderMethod, map: &EnvMap, n: usize, m: usize, seed: u64) -> Result<RuleSet> {
     if !method.uses_rule() {
         return Err(Error::invalid_argument(format!("method {} uses no rule", method.name())));
+    }
+    if method == RenderMethod::Engine {
+        return Ok(build_budget(map, &BudgetParams { k: n, ..Default::default() })?.rules);
     }
     let mode = method.quadrature_mode().unwrap_or(QuadratureMode::Single);
     let params = BuildParams {
@@ -105,6 +115,10 @@ pub fn build_rule_for(method: RenderMethod, map: &EnvMap, n: usize, m: usize, se
 /// sample `map` (`reference` always with env sampling); `quad-stratified` needs `rules` and
 /// the map they were built for. `shadow_rays` is `S` for the
 /// Monte Carlo methods and ignored by the quadrature methods (their `N` is the rule's).
+///
+/// A rule with a residual (a budgeted rule) stands for the map only with its residual:
+/// `quad` renders it as `engine` does, and the other quadrature methods refuse it
+/// ([`Error::InvalidInput`]) rather than drop the residual.
 pub fn make_lighting<'a>(
     method: RenderMethod,
     rules: Option<&RuleSet>,
@@ -113,6 +127,17 @@ pub fn make_lighting<'a>(
     shadow_rays: usize,
     seed: u64,
 ) -> Result<Box<dyn DirectLighting + 'a>> {
+    let budgeted = rules.is_some_and(|s| s.residual.is_some());
+    if method == RenderMethod::Engine || (method == RenderMethod::Quad && budgeted) {
+        let set = rules.ok_or_else(|| Error::invalid_argument(format!("method {} needs a rule", method.name())))?;
+        return Ok(Box::new(EngineLighting::from_rule_set(set)?));
+    }
+    if budgeted && method.uses_rule() {
+        return Err(Error::invalid_input(
+            "rule",
+            format!("this rule has a residual (a budgeted rule: K lights plus the rest unshadowed), which {} cannot render; use --method engine (or quad)", method.name()),
+        ));
+    }
     if method == RenderMethod::QuadStratified {
         let set = rules.ok_or_else(|| Error::invalid_argument(format!("method {} needs a rule", method.name())))?;
         return Ok(Box::new(StratifiedLighting::new(map, set)?));

@@ -6,7 +6,8 @@
 //! - [`lighting`]: the [`DirectLighting`] interface and its estimators — quadrature rules
 //!   (single, randomly perturbed §4.1, interleaved §4.2) and randomized quasi-Monte Carlo
 //!   (cosine-weighted or map-proportional, [`EnvImportance`]), and sampling stratified by a
-//!   rule's cells ([`StratifiedLighting`], unbiased).
+//!   rule's cells ([`StratifiedLighting`], unbiased), and a real-time engine's lighting of a
+//!   budgeted rule ([`EngineLighting`]: its lights shadowed, its SH residual unshadowed).
 //! - [`sampling`]: Owen-scrambled Sobol points, hemisphere warps, piecewise-constant
 //!   distributions.
 //! - [`render`] (`integrator.rs`): the image loop, parallel over rows, bitwise
@@ -51,5 +52,5 @@ pub mod sampling;
 pub use accel::{AccelStats, SceneAccel, SurfaceHit};
 pub use compare::{auto_exposure_stops, compare, ImageError};
 pub use integrator::{render, Background, RenderOutput, RenderSettings, RenderStats};
-pub use lighting::{DirectLighting, EnvImportance, LightSample, QuadratureLighting, QuadratureMode, RqmcLighting, RqmcSampling, ShadingPoint, StratifiedLighting};
+pub use lighting::{DirectLighting, EngineLighting, EnvImportance, LightSample, QuadratureLighting, QuadratureMode, RqmcLighting, RqmcSampling, ShadingPoint, StratifiedLighting};
 pub use method::{build_rule_for, make_lighting, RenderMethod, DEFAULT_INTERLEAVED_RULES, REFERENCE_SHADOW_RAYS};

@@ -32,19 +32,31 @@ pub fn compact_regions(rest: &EnvMap, r: usize, f: usize, norm: Norm) -> Result<
     let params = BuildParams { method: Method::Incremental, n: m, norm, threads: None, ..Default::default() };
     let built = build(rest, &params, None)?;
     let owners = pixel_owners(rest, &built.rules, 0)?;
-    let mut cells: Vec<Emitter> = (0..m).map(|_| Emitter { runs: Vec::new(), direction: Vec3::ZERO, energy_rgb: [0.0; 3], mass: 0.0, solid_angle_sr: 0.0, radius_deg: 0.0, lit_pixels: 0 }).collect();
+    let (mut cells, first) = cells_of(rest, &owners, m, norm);
+    let mut order: Vec<usize> = (0..m).filter(|&i| cells[i].mass > 0.0 && first[i].length() > 0.0).collect();
+    order.sort_by(|&a, &b| first[b].length().total_cmp(&first[a].length()).then(a.cmp(&b)));
+    order.truncate(r);
+    Ok((order.into_iter().map(|i| finish(rest, std::mem::take(&mut cells[i]), first[i])).collect(), m))
+}
+
+
+/// The `m` cells of `map` given each pixel's owner (`owners[y·W + x] < m` or [`NO_OWNER`]) as
+/// emitters without direction and radius (see [`finish`]), with their first moments
+/// `Σ ‖L‖ dω x`. Black pixels stay out of every cell: they light nothing (and a budget's
+/// emitters own theirs).
+pub(crate) fn cells_of(map: &EnvMap, owners: &[u32], m: usize, norm: Norm) -> (Vec<Emitter>, Vec<Vec3>) {
+    let (w, h) = (map.width(), map.height());
+    let mut cells: Vec<Emitter> = (0..m).map(|_| Emitter::default()).collect();
     let mut first = vec![Vec3::ZERO; m];
     for y in 0..h {
         for x in 0..w {
             let o = owners[y * w + x];
-            // Black pixels (the emitters' among them) stay out of the cells: they light
-            // nothing, and the emitters own theirs.
-            if o == NO_OWNER || rest.image.data[y * w + x] == [0.0; 3] {
+            if o == NO_OWNER || map.image.data[y * w + x] == [0.0; 3] {
                 continue;
             }
-            let Some(d) = rest.pixel_direction(x, y) else { continue };
-            let a = rest.pixel_solid_angle_sr(x, y);
-            let rgb = rest.image.data[y * w + x];
+            let Some(d) = map.pixel_direction(x, y) else { continue };
+            let a = map.pixel_solid_angle_sr(x, y);
+            let rgb = map.image.data[y * w + x];
             let c = &mut cells[o as usize];
             let mass = norm.of_pixel(rgb, a);
             for k in 0..3 {
@@ -61,23 +73,21 @@ pub fn compact_regions(rest: &EnvMap, r: usize, f: usize, norm: Norm) -> Result<
             }
         }
     }
-    let mut order: Vec<usize> = (0..m).filter(|&i| cells[i].mass > 0.0 && first[i].length() > 0.0).collect();
-    order.sort_by(|&a, &b| first[b].length().total_cmp(&first[a].length()).then(a.cmp(&b)));
-    order.truncate(r);
-    let mut out = Vec::with_capacity(order.len());
-    for i in order {
-        let mut c = std::mem::replace(&mut cells[i], Emitter { runs: Vec::new(), direction: Vec3::ZERO, energy_rgb: [0.0; 3], mass: 0.0, solid_angle_sr: 0.0, radius_deg: 0.0, lit_pixels: 0 });
-        c.direction = first[i].normalized();
-        let mut radius = 0.0f64;
-        for &[y, x0, x1] in &c.runs {
-            for x in x0..x1 {
-                if let Some(d) = rest.pixel_direction(x as usize, y as usize) {
-                    radius = radius.max(angle_between(c.direction, d));
-                }
+    (cells, first)
+}
+
+/// `c` as a light: its direction the normalized first moment `first`, its radius the largest
+/// angle from it to one of its pixel centres.
+pub(crate) fn finish(map: &EnvMap, mut c: Emitter, first: Vec3) -> Emitter {
+    c.direction = first.normalized();
+    let mut radius = 0.0f64;
+    for &[y, x0, x1] in &c.runs {
+        for x in x0..x1 {
+            if let Some(d) = map.pixel_direction(x as usize, y as usize) {
+                radius = radius.max(angle_between(c.direction, d));
             }
         }
-        c.radius_deg = radius.to_degrees();
-        out.push(c);
     }
-    Ok((out, m))
+    c.radius_deg = radius.to_degrees();
+    c
 }

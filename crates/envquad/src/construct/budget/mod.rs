@@ -23,6 +23,7 @@
 //! `Σ B_i + residual = ∫ L dω` holds to rounding, and the residual map plus the lights'
 //! pixels is the map.
 
+pub mod baselines;
 pub mod cells;
 pub mod residual;
 

@@ -19,12 +19,17 @@
 //!   points, cosine-weighted or proportional to the map ([`EnvImportance`]).
 //! - [`StratifiedLighting`] (`stratified.rs`): one shadow ray per cell of a rule, drawn
 //!   proportionally to the luminance inside the cell and weighted by `L / p`: unbiased.
+//! - [`EngineLighting`] (`engine.rs`): what a real-time engine does with a budgeted rule —
+//!   its lights shadowed plus its residual's SH irradiance unshadowed
+//!   ([`DirectLighting::unshadowed_irradiance`]).
 
+mod engine;
 mod env_importance;
 mod quadrature;
 mod rqmc;
 mod stratified;
 
+pub use engine::EngineLighting;
 pub use env_importance::{EnvImportance, EnvSample};
 pub use quadrature::{QuadratureLighting, QuadratureMode};
 pub use rqmc::{RqmcLighting, RqmcSampling};
@@ -63,6 +68,12 @@ pub trait DirectLighting: Sync {
     /// the pixel's own random stream: an estimator that draws from it makes the image depend
     /// only on the seed and the pixel, never on the thread.
     fn samples<'s>(&'s self, point: &ShadingPoint, rng: &mut Pcg32, scratch: &'s mut Vec<LightSample>) -> &'s [LightSample];
+    /// Irradiance `E(n)` (RGB, the map's units) that reaches `point` without any shadow ray,
+    /// added to the shadowed sum before `ρ/π`: the unshadowed ambient term of an engine
+    /// ([`EngineLighting`]); 0 for every estimator of the full integral.
+    fn unshadowed_irradiance(&self, _point: &ShadingPoint) -> [f64; 3] {
+        [0.0; 3]
+    }
     /// The number of candidates per evaluation (the shadow rays per eye ray before culling).
     fn samples_per_evaluation(&self) -> usize;
     /// A short description for logs and sidecars, e.g. `"quadrature rule, 32 lights"`.
