@@ -23,7 +23,7 @@ use crate::common::write_text;
 use envquad::construct::budget::baselines::eevee_sun::{eevee_sun, BLENDER_DEFAULT_THRESHOLD};
 use envquad::construct::budget::baselines::filament::filament_sh;
 use envquad::construct::budget::baselines::median_cut::median_cut_ambient;
-use envquad::construct::budget::{build_budget, BudgetParams, DEFAULT_CELLS_PER_LIGHT};
+use envquad::construct::budget::{build_budget, BudgetParams, CellMethod, DEFAULT_CELLS_PER_LIGHT};
 use envquad::envmap::EnvMap;
 use envquad::plot::{Plot, Scale, Series, Style};
 use envquad::render::{make_lighting, render, Background, RenderMethod, RenderSettings, RqmcSampling, SceneAccel};
@@ -96,6 +96,9 @@ fn light_sets(map: &EnvMap, cfg: &RealtimeConfig) -> Result<Vec<(usize, String, 
             let t = Instant::now();
             let set = build_budget(map, &BudgetParams { k, cells_per_light: f, threads: cfg.threads, ..Default::default() })?.rules;
             sets.push((k, format!("budget F={f}"), set, t.elapsed().as_secs_f64()));
+            let t = Instant::now();
+            let set = build_budget(map, &BudgetParams { k, cells_per_light: f, cells: CellMethod::MedianCut, threads: cfg.threads, ..Default::default() })?.rules;
+            sets.push((k, format!("budget-mc F={f}"), set, t.elapsed().as_secs_f64()));
         }
         let t = Instant::now();
         let set = median_cut_ambient(map, k, DEFAULT_CELLS_PER_LIGHT)?;

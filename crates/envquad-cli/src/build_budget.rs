@@ -78,7 +78,7 @@ pub fn run(a: &BuildArgs) -> Result<()> {
     let inputs: Vec<(&str, &Path)> = map_path.iter().map(|&m| ("the map", m)).collect();
     check_outputs(&inputs, &outputs)?;
     let env = load_map(map_path, &a.map_opts)?;
-    let params = BudgetParams { k: a.n, residual: kind, cells_per_light: a.cells_per_light, norm: Norm::parse(&a.norm).unwrap_or_default(), threads: a.threads };
+    let params = BudgetParams { k: a.n, residual: kind, cells_per_light: a.cells_per_light, cells: Default::default(), norm: Norm::parse(&a.norm).unwrap_or_default(), threads: a.threads };
     let mut out = build_budget(&env, &params)?;
     if let (Some(r), Some(res)) = (&residual_out, out.rules.residual.as_mut()) {
         res.map_file = Some(recorded_name(&a.output, r));

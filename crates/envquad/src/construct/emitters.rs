@@ -111,7 +111,8 @@ fn components(w: usize, h: usize, latlong: bool, inside: &[bool]) -> Vec<Vec<usi
 pub fn find_emitters(map: &EnvMap, n: usize, norm: Norm) -> Vec<Emitter> {
     let (w, h) = (map.width(), map.height());
     let data = &map.image.data;
-    let sr: Vec<f64> = (0..w * h).map(|i| map.pixel_solid_angle_sr(i % w, i / w)).collect();
+    let geo = crate::envmap::PixelGeometry::new(map);
+    let sr: Vec<f64> = (0..w * h).map(|i| geo.solid_angle_sr(i % w, i / w)).collect();
     let radiance: Vec<f64> = data.iter().zip(&sr).map(|(p, &a)| if a > 0.0 { norm.of_f32(*p) } else { 0.0 }).collect();
     let peak = radiance.iter().copied().fold(0.0, f64::max);
     if peak <= 0.0 || n == 0 {

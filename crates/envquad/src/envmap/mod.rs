@@ -45,6 +45,7 @@ mod convert;
 mod cross;
 mod cube;
 mod disc;
+mod geometry;
 mod load;
 mod mirror_ball;
 mod projection;
@@ -52,6 +53,7 @@ mod stats;
 
 pub use convert::{convert, convert_with, min_output_width, output_height, ConvertOptions, Filter};
 pub use cube::CubeFace;
+pub use geometry::PixelGeometry;
 pub use load::{detect_by_aspect, load, load_bytes, write_map, LoadOptions};
 pub use projection::{latlong_row_solid_angle, Projection};
 pub use stats::{stats, MapStats};
@@ -192,8 +194,10 @@ impl EnvMap {
             .into_par_iter()
             .map(|y| {
                 let mut row = [0.0f64; 3];
+                // A lat-long row has one solid angle (the same value per pixel).
+                let row_sr = (self.projection == Projection::LatLong).then(|| latlong_row_solid_angle(w, self.image.height, y));
                 for x in 0..w {
-                    let sr = self.pixel_solid_angle_sr(x, y);
+                    let sr = row_sr.unwrap_or_else(|| self.pixel_solid_angle_sr(x, y));
                     let p = self.image.get(x, y);
                     for c in 0..3 {
                         row[c] += sr * p[c] as f64;

@@ -1,9 +1,9 @@
 //! The compact regions of a budgeted rule: the heaviest-and-most-compact cells of the map
 //! without its emitters.
 //!
-//! The rest is divided into `M = F·R` cells by the incremental scheme
-//! ([`crate::construct::build`], Kollig & Keller §3: centroidal Voronoi cells of nearly equal
-//! energy), and each cell `C` is scored by `‖Σ_{p∈C} ‖L_p‖ dω_p x_p‖` — its energy times the
+//! The rest is divided into `M = F·R` cells of nearly equal energy — by the incremental scheme
+//! ([`crate::construct::build`], Kollig & Keller §3: centroidal Voronoi cells) or by median
+//! cut (rectangles, [`CellMethod::MedianCut`]) — and each cell `C` is scored by `‖Σ_{p∈C} ‖L_p‖ dω_p x_p‖` — its energy times the
 //! mean resultant length of its directions (1 for a point, 0 for a uniform sphere). With
 //! equal energies the score ranks cells by compactness, that is by brightness: the lamps,
 //! windows and bright sky patches whose shadows a viewer sees. The `R` best become lights at
@@ -11,10 +11,11 @@
 //! `F = 1` gives all the energy to lights (K Kollig–Keller lights, no residual); larger `F`
 //! gives fewer, more compact lights and more residual (docs/RESULTS.md, "Budgeted rules").
 
+use super::CellMethod;
 use crate::construct::emitters::Emitter;
 use crate::construct::partition::{pixel_owners, NO_OWNER};
 use crate::construct::{build, BuildParams, Method, Norm};
-use crate::envmap::EnvMap;
+use crate::envmap::{EnvMap, PixelGeometry};
 use crate::error::Result;
 use crate::sphere::{angle_between, Vec3};
 
@@ -22,14 +23,19 @@ use crate::sphere::{angle_between, Vec3};
 /// pixels, centroid, energy, solid angle, and as radius the largest angle from the centroid
 /// to one of their pixel centres), best first; and the number of cells built. None when
 /// `rest` is black.
-pub fn compact_regions(rest: &EnvMap, r: usize, f: usize, norm: Norm) -> Result<(Vec<Emitter>, usize)> {
+pub fn compact_regions(rest: &EnvMap, r: usize, f: usize, cells: CellMethod, norm: Norm) -> Result<(Vec<Emitter>, usize)> {
     let (w, h) = (rest.width(), rest.height());
-    let lit = (0..w * h).filter(|&i| norm.of_pixel(rest.image.data[i], rest.pixel_solid_angle_sr(i % w, i / w)) > 0.0).count();
+    let geo = PixelGeometry::new(rest);
+    let lit = (0..w * h).filter(|&i| norm.of_pixel(rest.image.data[i], geo.solid_angle_sr(i % w, i / w)) > 0.0).count();
     let m = r.saturating_mul(f).min(lit);
     if m == 0 {
         return Ok((Vec::new(), 0));
     }
-    let params = BuildParams { method: Method::Incremental, n: m, norm, threads: None, ..Default::default() };
+    let method = match cells {
+        CellMethod::Incremental => Method::Incremental,
+        CellMethod::MedianCut => Method::MedianCut,
+    };
+    let params = BuildParams { method, n: m, norm, threads: None, ..Default::default() };
     let built = build(rest, &params, None)?;
     let owners = pixel_owners(rest, &built.rules, 0)?;
     let (mut cells, first) = cells_of(rest, &owners, m, norm);
@@ -46,6 +52,7 @@ pub fn compact_regions(rest: &EnvMap, r: usize, f: usize, norm: Norm) -> Result<
 /// emitters own theirs).
 pub(crate) fn cells_of(map: &EnvMap, owners: &[u32], m: usize, norm: Norm) -> (Vec<Emitter>, Vec<Vec3>) {
     let (w, h) = (map.width(), map.height());
+    let geo = PixelGeometry::new(map);
     let mut cells: Vec<Emitter> = (0..m).map(|_| Emitter::default()).collect();
     let mut first = vec![Vec3::ZERO; m];
     for y in 0..h {
@@ -54,8 +61,8 @@ pub(crate) fn cells_of(map: &EnvMap, owners: &[u32], m: usize, norm: Norm) -> (V
             if o == NO_OWNER || map.image.data[y * w + x] == [0.0; 3] {
                 continue;
             }
-            let Some(d) = map.pixel_direction(x, y) else { continue };
-            let a = map.pixel_solid_angle_sr(x, y);
+            let Some(d) = geo.direction(x, y) else { continue };
+            let a = geo.solid_angle_sr(x, y);
             let rgb = map.image.data[y * w + x];
             let c = &mut cells[o as usize];
             let mass = norm.of_pixel(rgb, a);
@@ -80,10 +87,11 @@ pub(crate) fn cells_of(map: &EnvMap, owners: &[u32], m: usize, norm: Norm) -> (V
 /// angle from it to one of its pixel centres.
 pub(crate) fn finish(map: &EnvMap, mut c: Emitter, first: Vec3) -> Emitter {
     c.direction = first.normalized();
+    let geo = PixelGeometry::new(map);
     let mut radius = 0.0f64;
     for &[y, x0, x1] in &c.runs {
         for x in x0..x1 {
-            if let Some(d) = map.pixel_direction(x as usize, y as usize) {
+            if let Some(d) = geo.direction(x as usize, y as usize) {
                 radius = radius.max(angle_between(c.direction, d));
             }
         }

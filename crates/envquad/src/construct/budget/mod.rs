@@ -41,6 +41,36 @@ pub const METHOD_NAME: &str = "budget";
 /// "Budgeted rules"); see [`cells`].
 pub const DEFAULT_CELLS_PER_LIGHT: usize = 4;
 
+/// How the rest of the map is divided into cells ([`cells`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CellMethod {
+    /// Centroidal Voronoi cells of nearly equal energy (the incremental scheme, Kollig &
+    /// Keller §3).
+    #[default]
+    Incremental,
+    /// Debevec's median-cut rectangles ([`crate::construct::peers::median_cut`]): nearly equal
+    /// energy, built from summed-area tables.
+    MedianCut,
+}
+
+impl CellMethod {
+    /// `"incremental"` or `"median-cut"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            CellMethod::Incremental => "incremental",
+            CellMethod::MedianCut => "median-cut",
+        }
+    }
+    /// Parses a name written by [`CellMethod::name`].
+    pub fn parse(s: &str) -> Result<CellMethod> {
+        match s {
+            "incremental" => Ok(CellMethod::Incremental),
+            "median-cut" => Ok(CellMethod::MedianCut),
+            _ => Err(Error::invalid_argument(format!("unknown cell method '{s}' (expected incremental or median-cut)"))),
+        }
+    }
+}
+
 /// What a budgeted build is asked for.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BudgetParams {
@@ -50,6 +80,8 @@ pub struct BudgetParams {
     pub residual: ResidualKind,
     /// `F`: the rest is divided into `F·(K − E)` cells, of which `K − E` become lights.
     pub cells_per_light: usize,
+    /// How the cells are built.
+    pub cells: CellMethod,
     /// Norm of RGB for emitters, centroids and the ranking.
     pub norm: Norm,
     /// Worker threads (results do not depend on it); `None`: all cores.
@@ -58,7 +90,7 @@ pub struct BudgetParams {
 
 impl Default for BudgetParams {
     fn default() -> Self {
-        BudgetParams { k: 4, residual: ResidualKind::Sh2, cells_per_light: DEFAULT_CELLS_PER_LIGHT, norm: Norm::Luminance, threads: None }
+        BudgetParams { k: 4, residual: ResidualKind::Sh2, cells_per_light: DEFAULT_CELLS_PER_LIGHT, cells: CellMethod::Incremental, norm: Norm::Luminance, threads: None }
     }
 }
 
@@ -103,7 +135,7 @@ fn run(map: &EnvMap, p: &BudgetParams) -> Result<BudgetOutput> {
     let rest = without_emitters(map, &emitters);
     let wanted = p.k - emitters.len();
     let t_emitters = t0.elapsed().as_secs_f64();
-    let (regions, cells_built) = if wanted > 0 { cells::compact_regions(&rest, wanted, p.cells_per_light, p.norm)? } else { (Vec::new(), 0) };
+    let (regions, cells_built) = if wanted > 0 { cells::compact_regions(&rest, wanted, p.cells_per_light, p.cells, p.norm)? } else { (Vec::new(), 0) };
     let mut lit: Vec<Emitter> = emitters.clone();
     lit.extend(regions.iter().cloned());
     let t_cells = t0.elapsed().as_secs_f64();
@@ -120,6 +152,7 @@ fn run(map: &EnvMap, p: &BudgetParams) -> Result<BudgetOutput> {
     method.insert("m".into(), json!(1));
     method.insert("k".into(), json!(p.k));
     method.insert("cells_per_light".into(), json!(p.cells_per_light));
+    method.insert("cells".into(), json!(p.cells.name()));
     method.insert("norm".into(), json!(p.norm.name()));
     method.insert("residual".into(), json!(p.residual.name()));
     let lum = |c: [f64; 3]| (0..3).map(|i| crate::image::REC709_LUMINANCE[i] * c[i]).sum::<f64>();

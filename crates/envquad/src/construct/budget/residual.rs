@@ -4,13 +4,14 @@
 //! are the midpoint rule within each pixel. Rows are summed in parallel and added in row
 //! order (deterministic).
 
-use crate::envmap::EnvMap;
+use crate::envmap::{EnvMap, PixelGeometry};
 use crate::sphere::sh2::{basis, Sh2Rgb, Y0};
 use rayon::prelude::*;
 
 /// `(∫ L dω, the SH coefficients)` of `map`, RGB, canonical frame.
 pub fn project_sh2(map: &EnvMap) -> ([f64; 3], Sh2Rgb) {
     let w = map.width();
+    let geo = PixelGeometry::new(map);
     let rows: Vec<([f64; 3], Sh2Rgb)> = (0..map.height())
         .into_par_iter()
         .map(|y| {
@@ -20,8 +21,8 @@ pub fn project_sh2(map: &EnvMap) -> ([f64; 3], Sh2Rgb) {
                 if p == [0.0; 3] {
                     continue;
                 }
-                let Some(d) = map.pixel_direction(x, y) else { continue };
-                let a = map.pixel_solid_angle_sr(x, y);
+                let Some(d) = geo.direction(x, y) else { continue };
+                let a = geo.solid_angle_sr(x, y);
                 let yb = basis(d);
                 for k in 0..3 {
                     let la = p[k] as f64 * a;

@@ -16,7 +16,7 @@
 //! default threshold, 10.
 
 use super::{baseline_set, light};
-use crate::envmap::EnvMap;
+use crate::envmap::{EnvMap, PixelGeometry};
 use crate::rule::RuleSet;
 use crate::sphere::sh2::{basis, Sh2Rgb};
 use crate::sphere::Vec3;
@@ -32,13 +32,14 @@ pub const NAME: &str = "eevee-sun";
 /// no pixel exceeds `t`), the clamped rest as the residual.
 pub fn eevee_sun(map: &EnvMap, t: f64) -> RuleSet {
     let (w, h) = (map.width(), map.height());
+    let geo = PixelGeometry::new(map);
     let (mut sun, mut sun_dir, mut sun_sr) = ([0.0f64; 3], Vec3::ZERO, 0.0);
     let (mut res_total, mut sh2): ([f64; 3], Sh2Rgb) = ([0.0; 3], [[0.0; 3]; 9]);
     for y in 0..h {
         for x in 0..w {
             let p = map.image.data[y * w + x];
-            let Some(d) = map.pixel_direction(x, y) else { continue };
-            let a = map.pixel_solid_angle_sr(x, y);
+            let Some(d) = geo.direction(x, y) else { continue };
+            let a = geo.solid_angle_sr(x, y);
             let l = p.map(|v| v as f64);
             let peak = l.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let s = (t / peak.max(1e-8)).clamp(0.0, 1.0);
