@@ -10,7 +10,7 @@
 //!
 //! - `budget F=f`: [`build_budget`] at `K` with `f` cells per light, for every `f` of the grid;
 //! - `median-cut+SH`: [`median_cut_ambient`], the `K` heaviest of `F·K` median-cut regions
-//!   (`F` = [`DEFAULT_CELLS_PER_LIGHT`]), the rest as SH2;
+//!   (`F` = [`cells_per_light_for`]`(K)`, the budget's default), the rest as SH2;
 //! - `eevee-sun` (K = 1): [`eevee_sun`] at Blender's default threshold;
 //! - `filament-sh` (K = 1): [`filament_sh`].
 //!
@@ -23,7 +23,7 @@ use crate::common::write_text;
 use envquad::construct::budget::baselines::eevee_sun::{eevee_sun, BLENDER_DEFAULT_THRESHOLD};
 use envquad::construct::budget::baselines::filament::filament_sh;
 use envquad::construct::budget::baselines::median_cut::median_cut_ambient;
-use envquad::construct::budget::{build_budget, BudgetParams, CellMethod, DEFAULT_CELLS_PER_LIGHT};
+use envquad::construct::budget::{build_budget, cells_per_light_for, BudgetParams, CellMethod};
 use envquad::envmap::EnvMap;
 use envquad::plot::{Plot, Scale, Series, Style};
 use envquad::render::{make_lighting, render, Background, RenderMethod, RenderSettings, RqmcSampling, SceneAccel};
@@ -94,14 +94,14 @@ fn light_sets(map: &EnvMap, cfg: &RealtimeConfig) -> Result<Vec<(usize, String, 
     for &k in &cfg.lights {
         for &f in &cfg.cells_per_light {
             let t = Instant::now();
-            let set = build_budget(map, &BudgetParams { k, cells_per_light: f, threads: cfg.threads, ..Default::default() })?.rules;
+            let set = build_budget(map, &BudgetParams { k, cells_per_light: Some(f), threads: cfg.threads, ..Default::default() })?.rules;
             sets.push((k, format!("budget F={f}"), set, t.elapsed().as_secs_f64()));
             let t = Instant::now();
-            let set = build_budget(map, &BudgetParams { k, cells_per_light: f, cells: CellMethod::MedianCut, threads: cfg.threads, ..Default::default() })?.rules;
+            let set = build_budget(map, &BudgetParams { k, cells_per_light: Some(f), cells: CellMethod::MedianCut, threads: cfg.threads, ..Default::default() })?.rules;
             sets.push((k, format!("budget-mc F={f}"), set, t.elapsed().as_secs_f64()));
         }
         let t = Instant::now();
-        let set = median_cut_ambient(map, k, DEFAULT_CELLS_PER_LIGHT)?;
+        let set = median_cut_ambient(map, k, cells_per_light_for(k))?;
         sets.push((k, "median-cut+SH".into(), set, t.elapsed().as_secs_f64()));
         if k == 1 {
             let t = Instant::now();

@@ -60,7 +60,13 @@ fn check_options(a: &BuildArgs, kind: ResidualKind) -> Result<()> {
 
 pub fn run(a: &BuildArgs) -> Result<()> {
     let Some(kind) = a.residual.as_deref() else {
-        let flag = if a.residual_out.is_some() { "--residual-out" } else { "--cells-per-light" };
+        let flag = if a.residual_out.is_some() {
+            "--residual-out"
+        } else if a.cells_per_light.is_some() {
+            "--cells-per-light"
+        } else {
+            "--cells"
+        };
         return Err(Error::invalid_argument(format!("{flag} is for a budgeted rule: add --residual sh2, map or none")));
     };
     let kind = ResidualKind::parse(kind).expect("clap checked the kind");
@@ -78,7 +84,7 @@ pub fn run(a: &BuildArgs) -> Result<()> {
     let inputs: Vec<(&str, &Path)> = map_path.iter().map(|&m| ("the map", m)).collect();
     check_outputs(&inputs, &outputs)?;
     let env = load_map(map_path, &a.map_opts)?;
-    let params = BudgetParams { k: a.n, residual: kind, cells_per_light: a.cells_per_light, cells: Default::default(), norm: Norm::parse(&a.norm).unwrap_or_default(), threads: a.threads };
+    let params = BudgetParams { k: a.n, residual: kind, cells_per_light: a.cells_per_light, cells: envquad::construct::budget::CellMethod::parse(&a.cells)?, norm: Norm::parse(&a.norm).unwrap_or_default(), threads: a.threads };
     let mut out = build_budget(&env, &params)?;
     if let (Some(r), Some(res)) = (&residual_out, out.rules.residual.as_mut()) {
         res.map_file = Some(recorded_name(&a.output, r));

@@ -90,9 +90,14 @@ pub struct BuildArgs {
     #[arg(long, value_name = "FILE")]
     pub residual_out: Option<PathBuf>,
     /// With --residual: the rest of the map is divided into F·(K − E) cells, E the emitters
-    /// taken, of which the K − E most compact become lights (docs/RESULTS.md, "Budgeted rules").
-    #[arg(long, value_name = "F", default_value_t = envquad::construct::budget::DEFAULT_CELLS_PER_LIGHT, value_parser = crate::common::positive_count)]
-    pub cells_per_light: usize,
+    /// taken, of which the K − E most compact become lights (docs/RESULTS.md, "Budgeted rules")
+    /// [default: round(16/K) within 1…8, measured by `bench --quality --realtime`].
+    #[arg(long, value_name = "F", value_parser = crate::common::positive_count)]
+    pub cells_per_light: Option<usize>,
+    /// With --residual: how those cells are built: incremental (centroidal Voronoi cells) or
+    /// median-cut (rectangles: 3–5× faster, slightly larger shadowed-render error; docs/RESULTS.md).
+    #[arg(long, value_name = "METHOD", default_value = "incremental", value_parser = ["incremental", "median-cut"])]
+    pub cells: String,
     /// Leave out a map whose rule file already exists (whatever options built it).
     #[arg(long)]
     pub skip_existing: bool,
@@ -146,7 +151,7 @@ fn check_method_options(a: &BuildArgs, method: Method) -> Result<()> {
 }
 
 pub fn run(a: BuildArgs) -> Result<()> {
-    if a.residual.is_some() || a.residual_out.is_some() || a.cells_per_light != envquad::construct::budget::DEFAULT_CELLS_PER_LIGHT {
+    if a.residual.is_some() || a.residual_out.is_some() || a.cells_per_light.is_some() || a.cells != "incremental" {
         return crate::build_budget::run(&a);
     }
     let method = Method::parse(&a.method).unwrap_or(Method::Incremental);

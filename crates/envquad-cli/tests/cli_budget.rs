@@ -64,3 +64,37 @@ fn budget_errors_are_one_line() {
     assert_one_line_error(&envquad(&["build", "--residual-out", "x.exr", "-o", r]), 2, &["add --residual"]);
     assert!(!rule.exists(), "nothing written on an error");
 }
+
+/// A budgeted rule renders as an engine draws it: `render --rule BUDGET.json` picks
+/// `engine` (its sidecar says so), `--method quad` gives the same image, and quad-interleaved
+/// refuses it naming the rule file; the default F follows K (`round(16/K)` within 1…8) and
+/// `--cells median-cut` is recorded.
+#[test]
+fn budget_renders_as_an_engine() {
+    let dir = tempfile::tempdir().unwrap();
+    let rule = dir.path().join("rt.json");
+    ok(&envquad(&["build", "--lights", "2", "--residual", "sh2", "-o", s(&rule), "-q"]));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&rule).unwrap()).unwrap();
+    assert_eq!(v["method"]["cells_per_light"], 8);
+    assert_eq!(v["method"]["cells"], "incremental");
+    let (a, b) = (dir.path().join("a.exr"), dir.path().join("b.exr"));
+    let mesh = common::write_box(dir.path());
+    let common_args = ["--mesh", s(&mesh), "--resolution", "16x12", "--spp", "1", "-q"];
+    let mut args = vec!["render", "--rule", s(&rule), "-o", s(&a)];
+    args.extend(common_args);
+    ok(&envquad(&args));
+    let side: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("a.json")).unwrap()).unwrap();
+    assert_eq!(side["method"], "engine", "{side}");
+    let mut args = vec!["render", "--rule", s(&rule), "--method", "quad", "-o", s(&b)];
+    args.extend(common_args);
+    ok(&envquad(&args));
+    let (ia, ib) = (envquad::io::read_image(&a, &Default::default()).unwrap(), envquad::io::read_image(&b, &Default::default()).unwrap());
+    assert_eq!(ia.image.data, ib.image.data, "quad renders a budgeted rule as engine does");
+    let mut args = vec!["render", "--rule", s(&rule), "--method", "quad-interleaved", "-o", s(&b)];
+    args.extend(common_args);
+    assert_one_line_error(&envquad(&args), 4, &["rt.json", "residual", "--method engine"]);
+    ok(&envquad(&["build", "--lights", "8", "--residual", "sh2", "--cells", "median-cut", "-o", s(&rule), "-q"]));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&rule).unwrap()).unwrap();
+    assert_eq!(v["method"]["cells_per_light"], 2);
+    assert_eq!(v["method"]["cells"], "median-cut");
+}

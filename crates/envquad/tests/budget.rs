@@ -215,7 +215,7 @@ fn bad_budgets_are_refused() {
     let map = sky_and_sun(32, Vec3::Y);
     let e = build_budget(&map, &params(0)).unwrap_err().to_string();
     assert!(e.contains("K must be at least 1"), "{e}");
-    let e = build_budget(&map, &BudgetParams { cells_per_light: 0, ..params(2) }).unwrap_err().to_string();
+    let e = build_budget(&map, &BudgetParams { cells_per_light: Some(0), ..params(2) }).unwrap_err().to_string();
     assert!(e.contains("cells per light"), "{e}");
     let e = build_budget(&common::synthetic(32, |_| [0.0; 3]), &params(2)).unwrap_err().to_string();
     assert!(e.contains("black"), "{e}");

@@ -27,7 +27,7 @@ fn measure_cells_per_light() {
         let exact: Vec<f64> = normals.iter().map(|n| px.iter().map(|(d, a, p)| a * n.dot(*d).max(0.0) * (0..3).map(|k| LUM[k] * p[k] as f64).sum::<f64>()).sum()).collect();
         for k in [1, 4, 8, 16] {
             for f in [1, 2, 4, 8] {
-                let out = build_budget(&map, &BudgetParams { k, cells_per_light: f, ..Default::default() }).unwrap();
+                let out = build_budget(&map, &BudgetParams { k, cells_per_light: Some(f), ..Default::default() }).unwrap();
                 let r = out.rules.residual.as_ref().unwrap();
                 let lights = &out.rules.rules[0].lights;
                 let mut se = 0.0;

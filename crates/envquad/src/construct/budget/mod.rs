@@ -12,8 +12,9 @@
 //!    keep a sun with 30% of the energy out of a budget of 1 (it must outweigh `R/K`), and
 //!    the residual, not a light, takes what is left.
 //! 2. **Compact regions** ([`cells`]): the map without them is divided into
-//!    `F·(K − E)` centroidal Voronoi cells of nearly equal energy (the incremental scheme,
-//!    `F` = [`BudgetParams::cells_per_light`]), and the `K − E` cells with the largest
+//!    `F·(K − E)` centroidal Voronoi cells of nearly equal energy (the incremental scheme, or
+//!    median-cut rectangles, [`CellMethod`]; `F` = [`BudgetParams::cells_per_light`], by
+//!    default [`cells_per_light_for`]`(K)`: about 16 cells whatever `K`), and the `K − E` cells with the largest
 //!    `‖Σ ‖L‖ dω x‖` (energy × the mean resultant length of their directions: energy ×
 //!    compactness, the part of a cell's light that has a direction) become lights.
 //! 3. **Residual** ([`residual`]): the map with every light's pixels set to 0 — so nothing
@@ -37,9 +38,22 @@ use serde_json::{json, Map};
 /// The rule file's `method.name` of a budgeted rule.
 pub const METHOD_NAME: &str = "budget";
 
-/// Cells per remaining light, `F`: measured on the shared maps (docs/RESULTS.md,
-/// "Budgeted rules"); see [`cells`].
-pub const DEFAULT_CELLS_PER_LIGHT: usize = 4;
+/// The number of cells `M ≈ F·K` the default `F` aims at ([`cells_per_light_for`]).
+pub const DEFAULT_TOTAL_CELLS: usize = 16;
+
+/// The largest default `F`.
+pub const MAX_DEFAULT_CELLS_PER_LIGHT: usize = 8;
+
+/// The default cells per light `F` for a budget of `k`: `round(16 / K)` within `[1, 8]`
+/// (K = 1, 2 → 8, K = 4 → 4, K = 8 → 2, K ≥ 11 → 1), so that about 16 cells are built
+/// whatever `K`. Chosen by the real-time quality measure (`envquad bench --quality
+/// --realtime`, docs/RESULTS.md "Budgeted rules"): engine-style renders against the converged
+/// shadowed reference on the 12 shared maps, where the best fixed `F` falls from 8 at K = 1
+/// to 1 at K = 16 and this schedule's geometric-mean relative RMSE over K = 1…16 is 0.077
+/// against 0.093 for the best fixed `F` (4).
+pub fn cells_per_light_for(k: usize) -> usize {
+    ((DEFAULT_TOTAL_CELLS as f64 / k.max(1) as f64).round() as usize).clamp(1, MAX_DEFAULT_CELLS_PER_LIGHT)
+}
 
 /// How the rest of the map is divided into cells ([`cells`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -78,8 +92,9 @@ pub struct BudgetParams {
     pub k: usize,
     /// How the residual is handed on (the rule records its SH and total whichever).
     pub residual: ResidualKind,
-    /// `F`: the rest is divided into `F·(K − E)` cells, of which `K − E` become lights.
-    pub cells_per_light: usize,
+    /// `F`: the rest is divided into `F·(K − E)` cells, of which `K − E` become lights;
+    /// `None`: [`cells_per_light_for`]`(k)`.
+    pub cells_per_light: Option<usize>,
     /// How the cells are built.
     pub cells: CellMethod,
     /// Norm of RGB for emitters, centroids and the ranking.
@@ -90,7 +105,7 @@ pub struct BudgetParams {
 
 impl Default for BudgetParams {
     fn default() -> Self {
-        BudgetParams { k: 4, residual: ResidualKind::Sh2, cells_per_light: DEFAULT_CELLS_PER_LIGHT, cells: CellMethod::Incremental, norm: Norm::Luminance, threads: None }
+        BudgetParams { k: 4, residual: ResidualKind::Sh2, cells_per_light: None, cells: CellMethod::Incremental, norm: Norm::Luminance, threads: None }
     }
 }
 
@@ -113,7 +128,7 @@ pub fn build_budget(map: &EnvMap, p: &BudgetParams) -> Result<BudgetOutput> {
     if p.k == 0 {
         return Err(Error::invalid_argument("the light budget K must be at least 1"));
     }
-    if p.cells_per_light == 0 {
+    if p.cells_per_light == Some(0) {
         return Err(Error::invalid_argument("cells per light must be at least 1"));
     }
     if p.threads == Some(0) {
@@ -130,12 +145,13 @@ fn run(map: &EnvMap, p: &BudgetParams) -> Result<BudgetOutput> {
     // Only a black map is refused: K above the lit pixels gives fewer lights.
     let probe = BuildParams { n: 1, norm: p.norm, ..Default::default() };
     crate::construct::check_counts(map, &probe, p.norm.of(total_rgb), u64::from(total_rgb.iter().any(|&t| t > 0.0)))?;
-    let mut emitters = find_emitters(map, p.k.saturating_mul(p.cells_per_light), p.norm);
+    let f = p.cells_per_light.unwrap_or_else(|| cells_per_light_for(p.k));
+    let mut emitters = find_emitters(map, p.k.saturating_mul(f), p.norm);
     emitters.truncate(p.k);
     let rest = without_emitters(map, &emitters);
     let wanted = p.k - emitters.len();
     let t_emitters = t0.elapsed().as_secs_f64();
-    let (regions, cells_built) = if wanted > 0 { cells::compact_regions(&rest, wanted, p.cells_per_light, p.cells, p.norm)? } else { (Vec::new(), 0) };
+    let (regions, cells_built) = if wanted > 0 { cells::compact_regions(&rest, wanted, f, p.cells, p.norm)? } else { (Vec::new(), 0) };
     let mut lit: Vec<Emitter> = emitters.clone();
     lit.extend(regions.iter().cloned());
     let t_cells = t0.elapsed().as_secs_f64();
@@ -151,7 +167,7 @@ fn run(map: &EnvMap, p: &BudgetParams) -> Result<BudgetOutput> {
     method.insert("n".into(), json!(lights.len()));
     method.insert("m".into(), json!(1));
     method.insert("k".into(), json!(p.k));
-    method.insert("cells_per_light".into(), json!(p.cells_per_light));
+    method.insert("cells_per_light".into(), json!(f));
     method.insert("cells".into(), json!(p.cells.name()));
     method.insert("norm".into(), json!(p.norm.name()));
     method.insert("residual".into(), json!(p.residual.name()));
