@@ -8,8 +8,9 @@
 #
 # Sections written by hand from the numbers of other commands (each names its command) live in
 # docs/results/ and are copied in verbatim: findings.md after the run's header, shadowed.md
-# (`envquad bench --quality`, raw output in shadowed_quality/), balanced.md and budget.md at the end. A run
-# keeps them (and shadowed_quality/); everything else in RESULTS.md is produced here.
+# (`envquad bench --quality`, raw output in shadowed_quality/), balanced.md and budget.md (raw output of
+# `bench --quality --realtime` in realtime/) at the end. A run
+# keeps them (and shadowed_quality/, realtime/); everything else in RESULTS.md is produced here.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=docs/results
@@ -47,7 +48,7 @@ if [ "${1:-}" != "--assemble" ]; then
         echo '```'
     } > "$TMP/run.md"
     mkdir -p "$OUT"
-    for kept in findings.md shadowed.md balanced.md budget.md shadowed_quality; do
+    for kept in findings.md shadowed.md balanced.md budget.md shadowed_quality realtime; do
         if [ -e "$OUT/$kept" ]; then cp -r "$OUT/$kept" "$TMP/"; fi
     done
     rm -rf "$OUT.old"; mv "$OUT" "$OUT.old"; mv "$TMP" "$OUT"; rm -rf "$OUT.old"

@@ -8,7 +8,9 @@
 //! map and mesh (framed on a ground plane), with the same eye rays for every render. The
 //! light sets, all with the same `Σ B + residual = ∫ L dω`:
 //!
-//! - `budget F=f`: [`build_budget`] at `K` with `f` cells per light, for every `f` of the grid;
+//! - `budget (default F)`: [`build_budget`] with its defaults (`F` = [`cells_per_light_for`]`(K)`);
+//! - `budget F=f` and `budget-mc F=f`: [`build_budget`] at `K` with `f` cells per light, for
+//!   every `f` of the grid, with incremental and with median-cut cells;
 //! - `median-cut+SH`: [`median_cut_ambient`], the `K` heaviest of `F·K` median-cut regions
 //!   (`F` = [`cells_per_light_for`]`(K)`, the budget's default), the rest as SH2;
 //! - `eevee-sun` (K = 1): [`eevee_sun`] at Blender's default threshold;
@@ -33,6 +35,9 @@ use envquad::{Error, Result};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
+
+/// The series of envquad's default budget ([`cells_per_light_for`]).
+const DEFAULT_NAME: &str = "budget (default F)";
 
 /// What one real-time run renders.
 pub struct RealtimeConfig {
@@ -100,6 +105,9 @@ fn light_sets(map: &EnvMap, cfg: &RealtimeConfig) -> Result<Vec<(usize, String, 
             let set = build_budget(map, &BudgetParams { k, cells_per_light: Some(f), cells: CellMethod::MedianCut, threads: cfg.threads, ..Default::default() })?.rules;
             sets.push((k, format!("budget-mc F={f}"), set, t.elapsed().as_secs_f64()));
         }
+        let t = Instant::now();
+        let set = build_budget(map, &BudgetParams { k, threads: cfg.threads, ..Default::default() })?.rules;
+        sets.push((k, DEFAULT_NAME.into(), set, t.elapsed().as_secs_f64()));
         let t = Instant::now();
         let set = median_cut_ambient(map, k, cells_per_light_for(k))?;
         sets.push((k, "median-cut+SH".into(), set, t.elapsed().as_secs_f64()));
@@ -237,6 +245,19 @@ fn summary(rows: &[Row], cfg: &RealtimeConfig) -> String {
             s.push_str(&format!(" {rr:.4} | {name} |\n"));
         }
     }
+    s.push_str(&format!("\nMaps where `{DEFAULT_NAME}` has a lower relative RMSE than every baseline (median-cut+SH; at K = 1 also eevee-sun and filament-sh):"));
+    for &k in &cfg.lights {
+        let beats = maps
+            .iter()
+            .filter(|map| {
+                let own = mean_by(rows, Some(map), k, DEFAULT_NAME, |r| r.rel_rmse);
+                let best_base = ms.iter().filter(|m| !m.starts_with("budget")).filter_map(|m| mean_by(rows, Some(map), k, m, |r| r.rel_rmse)).fold(f64::INFINITY, f64::min);
+                own.is_some_and(|o| o < best_base)
+            })
+            .count();
+        s.push_str(&format!(" K = {k}: {beats}/{};", maps.len()));
+    }
+    s.push('\n');
     s.push_str("\nOver the maps: median relative RMSE, maps won, mean bias (relative), mean build seconds, lights' luminance share.\n\n| K | method | median rel. RMSE | wins | mean bias | build s | light share |\n|---:|---|---:|---:|---:|---:|---:|\n");
     for &k in &cfg.lights {
         for m in &ms {

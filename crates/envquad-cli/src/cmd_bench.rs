@@ -459,32 +459,18 @@ fn quality(a: BenchArgs) -> Result<()> {
     if out.exists() && !out.is_dir() {
         return Err(Error::io(&out, std::io::Error::new(std::io::ErrorKind::AlreadyExists, "exists and is not a folder")));
     }
-    let mut maps = Vec::new();
-    if a.maps.is_empty() {
-        maps.push(load_embedded(&a.map_opts)?);
-    }
-    for p in &a.maps {
-        maps.push(crate::common::load_map_quietly(Some(p), &a.map_opts)?);
-    }
     let kmax = *cfg.lights.iter().max().unwrap_or(&1);
-    for map in &maps {
-        let total = envquad::construct::PixelField::new(map, Default::default()).total;
-        check_map_holds(map, &total, kmax, "bench --quality")?;
-    }
-    let mut meshes = Vec::new();
-    if a.meshes.is_empty() {
-        meshes.push((crate::cmd_demo::EMBEDDED_MESH_NAME.to_string(), crate::cmd_demo::embedded_mesh()?));
-    }
-    for p in &a.meshes {
-        let name = p.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| p.display().to_string());
-        meshes.push((name, envquad::scene::load_mesh(p)?));
-    }
+    let (maps, meshes) = quality_inputs(&a, kmax)?;
     run_quality(&maps, &meshes, &cfg, &out)
 }
 
+/// Meshes with their names.
+type NamedMeshes = Vec<(String, envquad::scene::TriangleMesh)>;
+
 /// The maps (the embedded one without any) and meshes (the embedded Spot without any) of a
 /// `--quality` run, each map checked to hold `kmax` lights.
-fn quality_inputs(a: &BenchArgs, kmax: usize) -> Result<(Vec<EnvMap>, Vec<(String, envquad::scene::TriangleMesh)>)> {
+
+fn quality_inputs(a: &BenchArgs, kmax: usize) -> Result<(Vec<EnvMap>, NamedMeshes)> {
     let mut maps = Vec::new();
     if a.maps.is_empty() {
         maps.push(load_embedded(&a.map_opts)?);
