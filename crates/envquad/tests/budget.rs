@@ -258,3 +258,67 @@ fn eval_counts_the_kept_residual() {
     assert!(d.sum_rel_error > 0.05, "lights alone: {d:?}");
     assert!(k.irradiance_rms_rel_error < 0.5 * d.irradiance_rms_rel_error, "{} against {}", k.irradiance_rms_rel_error, d.irradiance_rms_rel_error);
 }
+
+/// Brute force: each pixel to the site of largest `x · s`, the lowest index on a tie.
+fn nearest_site_oracle(map: &EnvMap, sites: &[Vec3]) -> Vec<u32> {
+    let mut out = vec![envquad::construct::partition::NO_OWNER; map.width() * map.height()];
+    for y in 0..map.height() {
+        for x in 0..map.width() {
+            let Some(d) = map.pixel_direction(x, y) else { continue };
+            let (mut best, mut best_dot) = (0usize, f64::NEG_INFINITY);
+            for (i, s) in sites.iter().enumerate() {
+                if d.dot(*s) > best_dot {
+                    (best, best_dot) = (i, d.dot(*s));
+                }
+            }
+            out[y * map.width() + x] = best as u32;
+        }
+    }
+    out
+}
+
+/// The budget's Voronoi cells (block-pruned nearest site) give every pixel the brute-force
+/// owner: lat-long maps of odd and tiny sizes, a rotated map (Z up, turned 37°), a cube
+/// strip, with 1 to 64 sites, among them two sites a pixel apart and an exact tie.
+#[test]
+fn voronoi_owners_match_brute_force() {
+    use envquad::construct::budget::cells::voronoi_owners;
+    use envquad::envmap::Projection;
+    use envquad::sphere::{UpAxis, WorldFromEnv};
+    use envquad::image::RgbImage;
+    let mut maps: Vec<EnvMap> = [(3, 2), (17, 9), (64, 32), (250, 125), (512, 256)].iter().map(|&(w, h)| EnvMap::new(RgbImage::from_data(w, h, vec![[1.0; 3]; w * h]), Projection::LatLong)).collect();
+    let mut turned = EnvMap::new(RgbImage::from_data(200, 100, vec![[1.0; 3]; 200 * 100]), Projection::LatLong);
+    turned.world_from_env = WorldFromEnv::new(UpAxis::Z, 37.0);
+    maps.push(turned);
+    maps.push(EnvMap::new(RgbImage::from_data(40, 240, vec![[1.0; 3]; 40 * 240]), Projection::CubeStrip));
+    for map in &maps {
+        for n in [1usize, 2, 7, 16, 64] {
+            let mut sites = spherical_fibonacci(n);
+            if n >= 7 {
+                // A near-duplicate (a third of a pixel apart on the 512-wide map) and an exact duplicate.
+                let d = sites[3];
+                sites[4] = (d + Vec3::new(0.0, 0.004, 0.0)).normalized();
+                sites[5] = sites[2];
+            }
+            let got = voronoi_owners(map, &sites);
+            let want = nearest_site_oracle(map, &sites);
+            let differ = got.iter().zip(&want).filter(|(a, b)| a != b).count();
+            assert_eq!(differ, 0, "{}x{} {:?}, {n} sites: {differ} pixels differ", map.width(), map.height(), map.projection);
+        }
+    }
+}
+
+/// The same budget whatever the threads (the parallel bands are summed in a fixed order).
+#[test]
+fn budget_does_not_depend_on_threads() {
+    let map = sky_and_sun(256, Vec3::new(0.3, 0.6, -0.74).normalized());
+    for k in [1, 4, 16] {
+        let one = build_budget(&map, &BudgetParams { k, threads: Some(1), ..Default::default() }).unwrap();
+        let two = build_budget(&map, &BudgetParams { k, threads: Some(2), ..Default::default() }).unwrap();
+        let three = build_budget(&map, &BudgetParams { k, threads: Some(3), ..Default::default() }).unwrap();
+        for other in [&two, &three] {
+            assert_eq!(one.rules.rules, other.rules.rules, "K = {k}");
+            assert_eq!(one.rules.residual, other.rules.residual, "K = {k}");
+        }
+    }
+}

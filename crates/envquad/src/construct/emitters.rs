@@ -63,18 +63,17 @@ pub fn cell_radius_rad(n: usize) -> f64 {
 /// component's pixels in row-major order), with lat-long seam and pole connectivity.
 fn components(w: usize, h: usize, latlong: bool, inside: &[bool]) -> Vec<Vec<usize>> {
     let mut label = vec![u32::MAX; w * h];
-    let mut out = Vec::new();
+    let mut count = 0u32;
     let mut stack = Vec::new();
     for start in 0..w * h {
         if !inside[start] || label[start] != u32::MAX {
             continue;
         }
-        let id = out.len() as u32;
-        let mut comp = Vec::new();
+        let id = count;
+        count += 1;
         label[start] = id;
         stack.push(start);
         while let Some(p) = stack.pop() {
-            comp.push(p);
             let (x, y) = ((p % w) as i64, (p / w) as i64);
             let mut visit = |nx: i64, ny: i64| {
                 let (nx, ny) = if ny < 0 || ny >= h as i64 {
@@ -101,8 +100,13 @@ fn components(w: usize, h: usize, latlong: bool, inside: &[bool]) -> Vec<Vec<usi
                 }
             }
         }
-        comp.sort_unstable();
-        out.push(comp);
+    }
+    // Each component's pixels in row-major order: one scan of the labels.
+    let mut out: Vec<Vec<usize>> = vec![Vec::new(); count as usize];
+    for (p, &l) in label.iter().enumerate() {
+        if l != u32::MAX {
+            out[l as usize].push(p);
+        }
     }
     out
 }
@@ -112,23 +116,30 @@ pub fn find_emitters(map: &EnvMap, n: usize, norm: Norm) -> Vec<Emitter> {
     let (w, h) = (map.width(), map.height());
     let data = &map.image.data;
     let geo = crate::envmap::PixelGeometry::new(map);
-    let sr: Vec<f64> = (0..w * h).map(|i| geo.solid_angle_sr(i % w, i / w)).collect();
-    let radiance: Vec<f64> = data.iter().zip(&sr).map(|(p, &a)| if a > 0.0 { norm.of_f32(*p) } else { 0.0 }).collect();
-    let peak = radiance.iter().copied().fold(0.0, f64::max);
+    let mut sr = vec![0.0f64; w * h];
+    let mut radiance = vec![0.0f64; w * h];
+    let (mut peak, mut total_mass, mut total_lit) = (0.0f64, 0.0, 0u64);
+    for y in 0..h {
+        for x in 0..w {
+            let i = y * w + x;
+            let a = geo.solid_angle_sr(x, y);
+            sr[i] = a;
+            if a > 0.0 {
+                radiance[i] = norm.of_f32(data[i]);
+                peak = peak.max(radiance[i]);
+            }
+            let m = norm.of_pixel(data[i], a);
+            if m > 0.0 {
+                total_mass += m;
+                total_lit += 1;
+            }
+        }
+    }
     if peak <= 0.0 || n == 0 {
         return Vec::new();
     }
     let inside: Vec<bool> = radiance.iter().map(|&l| l > 0.0 && l >= EMITTER_PEAK_FRACTION * peak).collect();
-    let mut total_mass = 0.0;
-    let mut total_lit = 0u64;
-    for (p, &a) in data.iter().zip(&sr) {
-        let m = norm.of_pixel(*p, a);
-        if m > 0.0 {
-            total_mass += m;
-            total_lit += 1;
-        }
-    }
-    let mut cands: Vec<Emitter> = components(w, h, map.projection == Projection::LatLong, &inside).into_iter().filter_map(|c| measure(map, &sr, norm, &c)).collect();
+    let mut cands: Vec<Emitter> = components(w, h, map.projection == Projection::LatLong, &inside).into_iter().filter_map(|c| measure(map, &geo, &sr, norm, &c)).collect();
     cands.sort_by(|a, b| b.mass.total_cmp(&a.mass).then(a.runs[0].cmp(&b.runs[0])));
     let max_radius = EMITTER_COMPACTNESS * cell_radius_rad(n);
     let (mut rest_mass, mut rest_lit) = (total_mass, total_lit);
@@ -152,13 +163,11 @@ pub fn find_emitters(map: &EnvMap, n: usize, norm: Norm) -> Vec<Emitter> {
     out
 }
 
-fn measure(map: &EnvMap, sr: &[f64], norm: Norm, pixels: &[usize]) -> Option<Emitter> {
+fn measure(map: &EnvMap, geo: &crate::envmap::PixelGeometry, sr: &[f64], norm: Norm, pixels: &[usize]) -> Option<Emitter> {
     let w = map.width();
     let (mut e, mut mass, mut dir, mut area, mut lit) = ([0.0f64; 3], 0.0, Vec3::ZERO, 0.0, 0u64);
-    let mut dirs = Vec::with_capacity(pixels.len());
     for &p in pixels {
-        let (x, y) = (p % w, p / w);
-        let d = map.pixel_direction(x, y)?;
+        let d = geo.direction(p % w, p / w)?;
         let rgb = map.image.data[p];
         let a = sr[p];
         let pe = [a * rgb[0] as f64, a * rgb[1] as f64, a * rgb[2] as f64];
@@ -170,10 +179,11 @@ fn measure(map: &EnvMap, sr: &[f64], norm: Norm, pixels: &[usize]) -> Option<Emi
         dir += d * m;
         area += a;
         lit += (m > 0.0) as u64;
-        dirs.push(d);
     }
     let direction = dir.try_normalized()?;
-    let radius = dirs.iter().map(|&d| angle_between(direction, d)).fold(0.0, f64::max);
+    // The largest angle is the one of the smallest cosine (one angle, not one a pixel).
+    let farthest = pixels.iter().filter_map(|&p| geo.direction(p % w, p / w)).min_by(|a, b| direction.dot(*a).total_cmp(&direction.dot(*b)))?;
+    let radius = angle_between(direction, farthest);
     let mut runs: Vec<[u32; 3]> = Vec::new();
     for &p in pixels {
         let (x, y) = ((p % w) as u32, (p / w) as u32);

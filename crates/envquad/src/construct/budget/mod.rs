@@ -49,8 +49,8 @@ pub const MAX_DEFAULT_CELLS_PER_LIGHT: usize = 8;
 /// whatever `K`. Chosen by the real-time quality measure (`envquad bench --quality
 /// --realtime`, docs/RESULTS.md "Budgeted rules"): engine-style renders against the converged
 /// shadowed reference on the 12 shared maps, where the best fixed `F` falls from 8 at K = 1
-/// to 1 at K = 16 and this schedule's geometric-mean relative RMSE over K = 1…16 is 0.077
-/// against 0.093 for the best fixed `F` (4).
+/// to 1 at K = 16 and this schedule's geometric-mean relative RMSE over K = 1…16 is 0.076
+/// against 0.090 for the best fixed `F` (4).
 pub fn cells_per_light_for(k: usize) -> usize {
     ((DEFAULT_TOTAL_CELLS as f64 / k.max(1) as f64).round() as usize).clamp(1, MAX_DEFAULT_CELLS_PER_LIGHT)
 }
