@@ -143,12 +143,16 @@ def rule_render(mesh, geo, width, height, spp, rule_path):
 
 
 def eye_ray_floor(mesh, geo, width, height, spp, map_path, out, samples):
-    """Relative RMSE between the map's heaviest balanced light (N = 8: a sun cell on a sun map)
+    """Relative RMSE between the map's heaviest balanced light above the horizon (N = 8: a sun
+    cell on a sun map)
     rendered with 1 emitter sample and with `samples` (÷ `samples`, see the module docs): what
     Mitsuba's sampler leaves of anti-aliasing noise between renders of different sample counts."""
     rule = out / (pathlib.Path(map_path).stem + "-floor.json")
     run("build", map_path, "-n", 8, "--method", "balanced", "-o", rule, "-q")
-    light = max(json.load(open(rule))["rules"][0]["lights"], key=lambda l: sum(l["weight"]))
+    # The heaviest light that lights the ground (above its horizon): one below it leaves a
+    # black image, whose relative RMSE is 0/0.
+    lit = [l for l in json.load(open(rule))["rules"][0]["lights"] if l["direction"][1] > 0.05]
+    light = max(lit, key=lambda l: sum(l["weight"]))
     omega = np.array(light["direction"], float)
     up = [1, 0, 0] if abs(omega[1]) > 0.9 else [0, 1, 0]
     em = {"type": "directional", "to_world": T().look_at(origin=[0, 0, 0], target=(-omega).tolist(), up=up), "irradiance": {"type": "rgb", "value": [float(w) for w in light["weight"]]}}
