@@ -217,7 +217,7 @@ if kind == "py":
         else:
             shape.append(type(st).__name__)
     allowed = [
-        ["Expr", "Import:math", "=DESCRIPTION", "=COLLECTION", "=LIGHTS", "FunctionDef:create", "FunctionDef:use_map_as_world", "If"],
+        ["Expr", "Import:math", "=DESCRIPTION", "=COLLECTION", "=LIGHTS", "=RESIDUAL_MAP", "FunctionDef:create", "FunctionDef:use_map_as_world", "FunctionDef:use_residual_as_world", "If"],
         ["Expr", "=DESCRIPTION", "=EMITTERS", "FunctionDef:emitters"],
     ]
     assert shape in allowed, shape
