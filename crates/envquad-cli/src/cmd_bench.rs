@@ -469,7 +469,6 @@ type NamedMeshes = Vec<(String, envquad::scene::TriangleMesh)>;
 
 /// The maps (the embedded one without any) and meshes (the embedded Spot without any) of a
 /// `--quality` run, each map checked to hold `kmax` lights.
-
 fn quality_inputs(a: &BenchArgs, kmax: usize) -> Result<(Vec<EnvMap>, NamedMeshes)> {
     let mut maps = Vec::new();
     if a.maps.is_empty() {

@@ -1,5 +1,5 @@
 //! The balanced method on a sun map converges: after the sun and the pixels heavier than
-//! the equal share are separated, every power cell's ‖B‖ is within 10% of
+//! a fifth of the equal share are separated, every power cell's ‖B‖ is within 10% of
 //! max(remaining energy / remaining lights, heaviest remaining pixel), Σ B = ∫ L dω, and
 //! the relaxation stops on its own criterion (sites within θ_T, every cell matched) well
 //! before the round cap — asserted from the build's stats, never from time.
@@ -34,7 +34,6 @@ fn balanced_converges_on_a_sun_map_at_32_lights() {
 }
 
 #[test]
-#[ignore = "known failure: at N = 256 on rooitou_park the power cells near the sun's halo hold a few heavy pixels each and the damped Newton solve stops at a max-weight ratio of 1.61 (target 1.1); see docs/RESULTS.md, Balanced rules"]
 fn balanced_converges_on_a_sun_map_at_256_lights() {
     converges_on_rooitou(256);
 }

@@ -185,14 +185,15 @@ fn measure(map: &EnvMap, sr: &[f64], norm: Norm, pixels: &[usize]) -> Option<Emi
     Some(Emitter { runs, direction, energy_rgb: e, mass, solid_angle_sr: area, radius_deg: radius.to_degrees(), lit_pixels: lit })
 }
 
-/// The pixels of `map` heavier than the equal share of `k` cells, as single-pixel emitters:
-/// a pixel cannot be split, so a cell holding one heavier than the share `ν` must hold at
-/// least its mass, and the cells can be equal only if that pixel is a cell of its own. The
-/// share is water-filled ([`crate::construct::power::water_fill`]): heaviest pixel first,
-/// while it outweighs `(R − taken)/(k − taken)`. At most `k − 1` are taken while anything
+/// The pixels of `map` heavier than `fraction` of the equal share of `k` cells, as
+/// single-pixel emitters: a pixel cannot be split, so a cell holding one heavier than the
+/// share `ν` must hold at least its mass, and the cells can be equal only if that pixel is a
+/// cell of its own (`fraction = 1`); with `fraction = ½` also every pixel two of which would
+/// outweigh a cell. The share is water-filled ([`crate::construct::power::water_fill`]):
+/// heaviest pixel first, while it outweighs `fraction · (R − taken)/(k − taken)`. At most `k − 1` are taken while anything
 /// else is lit, so the rest keeps a light. Each gets the pixel's centre direction, exact
 /// energy and solid angle, radius 0, heaviest first (ties: row-major order).
-pub fn heavy_pixels(map: &EnvMap, k: usize, norm: Norm) -> Vec<Emitter> {
+pub fn heavy_pixels(map: &EnvMap, k: usize, norm: Norm, fraction: f64) -> Vec<Emitter> {
     let (w, h) = (map.width(), map.height());
     let mut px: Vec<(f64, usize)> = Vec::new();
     let mut total = 0.0;
@@ -214,7 +215,7 @@ pub fn heavy_pixels(map: &EnvMap, k: usize, norm: Norm) -> Vec<Emitter> {
     let mut rest = total;
     let mut out = Vec::new();
     for &(m, p) in &px[..top] {
-        if m <= rest / (k - out.len()) as f64 {
+        if m <= fraction * rest / (k - out.len()) as f64 {
             break;
         }
         let (x, y) = (p % w, p / w);

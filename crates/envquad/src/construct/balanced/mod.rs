@@ -6,19 +6,22 @@
 //!
 //! [`Method::Balanced`]:
 //! 1. Emitters get a light each, at their exact centroid with their exact energy; so does
-//!    every remaining pixel heavier than the water-filled equal share
-//!    ([`crate::construct::emitters::heavy_pixels`]: a cell holding it could not be equal
-//!    unless it were that pixel alone).
+//!    every remaining pixel heavier than [`SINGLE_PIXEL_FRACTION`] of the water-filled equal
+//!    share ([`crate::construct::emitters::heavy_pixels`]: a cell holding a pixel heavier
+//!    than the share could not be equal unless it were that pixel alone, and cells of a few
+//!    pixels of a fifth of the share or more cannot be matched to the 10% target).
 //! 2. The remaining `K = N − E` lights start at median cut's light directions on the map
 //!    with those pixels taken out.
 //! 3. Up to [`LLOYD_ROUNDS`] rounds (capped by `max_iterations`): [`STEPS_PER_ROUND`] damped
 //!    Newton steps on the offsets ψ towards equal cells (the water-filled share `ν ≈ R/K` of
-//!    the remaining energy `R`; [`crate::construct::power::solve`]), ψ warm-started from the
-//!    previous round, then every site moved to its cell's ‖L‖-weighted centroid; the rounds
-//!    stop early once no site moves more than θ_T (the Voronoi methods' threshold). Then up
-//!    to [`POLISH_STEPS`] steps with the sites held still. The diagram kept is the most
-//!    nearly equal one seen (largest cell against the share): a round can unbalance the
-//!    cells more than the next solve repairs.
+//!    the remaining energy `R`; [`crate::construct::power::solve`]), each step halved at most
+//!    [`ROUND_HALVINGS`] times, ψ warm-started from the previous round, then every site moved
+//!    to its cell's ‖L‖-weighted centroid; the rounds stop early once no site moves more than
+//!    θ_T (the Voronoi methods' threshold). Then up to [`POLISH_STEPS`] steps with the sites
+//!    held still. The diagram kept is the most nearly equal one seen (largest cell against
+//!    the share): a round can unbalance the cells more than the next solve repairs. Last,
+//!    where pixel granularity stalled Newton, the cells exchange boundary pixels through a
+//!    pixel-exact line search on each offset ([`exchange`]).
 //! 4. Every power cell's light sits at the cell's exact ‖L‖-weighted centroid with the
 //!    cell's exact `∫ L dω` (as median cut's lights do), and records the cell by its site
 //!    (`power_site`, when it is not the centroid) and offset: the rule is exact whether or
@@ -33,9 +36,11 @@
 //! equal-energy power diagram of all `M·K` sites (one solve, sites not moved) plus the
 //! emitters once: the copies of an emitter in rules `j ≥ 1` have weight 0 and own no pixel.
 
+pub mod exchange;
+
 use crate::construct::emitters::{cell_radius_rad, find_emitters, heavy_pixels, without_emitters, Emitter};
 use crate::construct::output::{cone_angles_deg, method_of, source_of, weight_stats};
-use crate::construct::power::{equal_share, pixel_owners, solve_offsets, PowerCells, PowerSites};
+use crate::construct::power::{equal_share, pixel_owners, solve_offsets, solve_offsets_halving, PowerCells, PowerSites};
 use crate::construct::voronoi::pyramid::{Moments, PixelField};
 use crate::construct::{check_counts, check_finite_total, BuildOutput, BuildParams, Method};
 use crate::envmap::EnvMap;
@@ -48,8 +53,28 @@ use serde_json::json;
 /// Relative tolerance on every power cell's energy: `|μ_i − R/K| ≤ 0.5% · R/K`.
 pub const BALANCE_TOLERANCE: f64 = 0.005;
 
+/// Pixels heavier than this fraction of the water-filled share become cells of their own
+/// ([`heavy_pixels`]): near a sun's halo or a lamp the cells of a few such pixels can be
+/// matched only to about one pixel's mass, whatever the offsets (rooitou_park_1k at N = 256:
+/// a power cell of 6 pixels, the heaviest 0.94 of the share, held 2.0 shares with every
+/// pixel heavier than the share already separated). Power ratio at N = 256 with the
+/// exchange (2026-12-22): fraction 1 (only pixels heavier than the share) left rooitou_park
+/// at 1.61 and studio_small_03 at 1.81; 0.2 gives 1.08 and 1.11 (st_fagans_interior 1.07);
+/// 0.1 gave 1.02 and 1.03 but st_fagans_interior 1.30 (its rounds do not converge, and
+/// which diagram they end on is sensitive to the start).
+pub const SINGLE_PIXEL_FRACTION: f64 = 0.2;
+
 /// Newton steps per Lloyd round while the sites still move.
 pub const STEPS_PER_ROUND: usize = 2;
+
+/// Halvings of a Newton step in a Lloyd round at most (the polish takes the solver's own,
+/// 10): a round needs only approximate offsets, as its sites move next, and a line search
+/// that runs out at pixel granularity costs a power diagram per halving. N = 256 on the
+/// shared 1k maps, with the exchange (2026-12-22): 10 halvings took 185–713 diagrams on
+/// rooitou_park, studio_small_03, empty_warehouse_01, adams_place_bridge and
+/// st_fagans_interior, 4 took 105–398 with the same or smaller power ratios (st_fagans
+/// 1.078 → 1.053); 2 left st_fagans_interior at 1.63.
+pub const ROUND_HALVINGS: usize = 4;
 
 /// Newton steps of the final solve, sites held still (and of the composite's solve).
 pub const POLISH_STEPS: usize = 30;
@@ -92,14 +117,15 @@ struct Diagram {
     sites: Vec<Vec3>,
     offsets: Vec<f64>,
     cells: PowerCells,
-    max_rel_error: f64,
 }
 
 /// Capacity-constrained Lloyd from `dirs`: up to [`LLOYD_ROUNDS`] rounds (capped by
-/// `max_iterations`) of [`STEPS_PER_ROUND`] Newton steps on the offsets and a move of every
-/// site to its cell's centroid, stopping once no site moves more than θ_T; then up to
-/// [`POLISH_STEPS`] steps with the sites held still. Returns the final sites, offsets and
-/// cells.
+/// `max_iterations`) of [`STEPS_PER_ROUND`] Newton steps on the offsets (each halved at most
+/// [`ROUND_HALVINGS`] times) and a move of every site to its cell's centroid, stopping once
+/// no site moves more than θ_T; then up to [`POLISH_STEPS`] steps with the sites held still.
+/// The more nearly equal of that diagram and the best one a round saw is kept, and its
+/// cells exchange boundary pixels exactly ([`exchange::refine`]). Returns the final sites,
+/// offsets and cells.
 fn relax(field: &PixelField, mut dirs: Vec<Vec3>, p: &BuildParams) -> (Vec<Vec3>, Vec<f64>, PowerCells, RelaxReport) {
     let k = dirs.len();
     let share = equal_share(field, k);
@@ -113,14 +139,14 @@ fn relax(field: &PixelField, mut dirs: Vec<Vec3>, p: &BuildParams) -> (Vec<Vec3>
     let worst_cell = |pc: &PowerCells| pc.cells.iter().map(|c| c.mass).fold(0.0, f64::max);
     let mut best: Option<Diagram> = None;
     loop {
-        let (pc, sr) = solve_offsets(field, &dirs, &mut psi, share, BALANCE_TOLERANCE, STEPS_PER_ROUND, h, h_rad);
+        let (pc, sr) = solve_offsets_halving(field, &dirs, &mut psi, share, BALANCE_TOLERANCE, STEPS_PER_ROUND, h, h_rad, ROUND_HALVINGS);
         rep.rounds += 1;
         rep.evaluations += sr.evaluations;
         let cents = centroids(&pc, &dirs);
         rep.max_shift_rad = dirs.iter().zip(&cents).map(|(&a, &b)| angle_between(a, b)).fold(0.0, f64::max);
         let w = worst_cell(&pc);
         if best.as_ref().is_none_or(|b| w < b.largest_cell) {
-            best = Some(Diagram { largest_cell: w, sites: dirs.clone(), offsets: psi.clone(), cells: pc, max_rel_error: sr.max_rel_error });
+            best = Some(Diagram { largest_cell: w, sites: dirs.clone(), offsets: psi.clone(), cells: pc });
         }
         if rep.max_shift_rad <= theta || rep.rounds >= rounds {
             break;
@@ -128,15 +154,18 @@ fn relax(field: &PixelField, mut dirs: Vec<Vec3>, p: &BuildParams) -> (Vec<Vec3>
         dirs = cents;
     }
     // The sites stay where they are; the offsets are solved to equal energies.
-    let (pc, sr) = solve_offsets(field, &dirs, &mut psi, share, BALANCE_TOLERANCE, POLISH_STEPS, h, h_rad);
+    let (mut pc, sr) = solve_offsets(field, &dirs, &mut psi, share, BALANCE_TOLERANCE, POLISH_STEPS, h, h_rad);
     rep.evaluations += sr.evaluations;
-    rep.empty_cells = sr.empty_cells;
     if let Some(b) = best.filter(|b| b.largest_cell < worst_cell(&pc)) {
-        rep.max_rel_error = b.max_rel_error;
-        rep.empty_cells = b.cells.cells.iter().filter(|c| c.mass <= 0.0).count();
-        return (b.sites, b.offsets, b.cells, rep);
+        (dirs, psi, pc) = (b.sites, b.offsets, b.cells);
     }
-    rep.max_rel_error = sr.max_rel_error;
+    // The cells that pixel granularity left unequal exchange boundary pixels exactly.
+    let (pc, ex) = exchange::refine(field, &dirs, &mut psi, share, pc, h);
+    rep.evaluations += ex;
+    let cents = centroids(&pc, &dirs);
+    rep.max_shift_rad = dirs.iter().zip(&cents).map(|(&a, &b)| angle_between(a, b)).fold(0.0, f64::max);
+    rep.empty_cells = pc.cells.iter().filter(|c| c.mass <= 0.0).count();
+    rep.max_rel_error = pc.cells.iter().map(|c| (c.mass - share).abs() / share).fold(0.0, f64::max);
     (dirs, psi, pc, rep)
 }
 
@@ -210,14 +239,14 @@ pub(crate) fn build_balanced(map: &EnvMap, p: &BuildParams) -> Result<BuildOutpu
     let mut emitters = find_emitters(map, p.n, p.norm);
     let compact_emitters = emitters.len();
     let mut rest_map = (!emitters.is_empty()).then(|| without_emitters(map, &emitters));
-    let heavy = heavy_pixels(rest_map.as_ref().unwrap_or(map), p.n - emitters.len(), p.norm);
+    let heavy = heavy_pixels(rest_map.as_ref().unwrap_or(map), p.n - emitters.len(), p.norm, SINGLE_PIXEL_FRACTION);
     if !heavy.is_empty() {
         rest_map = Some(without_emitters(rest_map.as_ref().unwrap_or(map), &heavy));
         emitters.extend(heavy);
     }
     let rest = rest_map.as_ref().unwrap_or(map);
-    let field = PixelField::new(rest, p.norm);
     let k = p.n - emitters.len();
+    let field = &PixelField::new(rest, p.norm);
     let m = if p.method == Method::BalancedInterleaved { p.m } else { 1 };
     let prep_s = t0.elapsed().as_secs_f64();
     let mut stats = serde_json::Map::new();
@@ -236,7 +265,7 @@ pub(crate) fn build_balanced(map: &EnvMap, p: &BuildParams) -> Result<BuildOutpu
                 let alpha = cell_radius_rad(k).min(std::f64::consts::FRAC_PI_2);
                 initial.iter().map(|&d| sample_cone_uniform(d, alpha, rng.next_f64(), rng.next_f64())).collect()
             };
-            let (dirs, psi, mut pc, rep) = relax(&field, start, p);
+            let (dirs, psi, mut pc, rep) = relax(field, start, p);
             evaluations += rep.evaluations;
             rounds += rep.rounds;
             worst_err = worst_err.max(rep.max_rel_error);
@@ -244,7 +273,7 @@ pub(crate) fn build_balanced(map: &EnvMap, p: &BuildParams) -> Result<BuildOutpu
             worst_empty = worst_empty.max(rep.empty_cells);
             let bound = (field.total.mass / k as f64).max(field.total.max_pixel_mass);
             worst_power_ratio = worst_power_ratio.max(pc.cells.iter().map(|c| c.mass).fold(0.0, f64::max) / bound);
-            take_out_emitter_area(&field, &emitters, &dirs, &psi, &mut pc.cells);
+            take_out_emitter_area(field, &emitters, &dirs, &psi, &mut pc.cells);
             let mut lights: Vec<Light> = emitters.iter().map(|e| emitter_light(e, false)).collect();
             lights.extend(power_lights(&dirs, &psi, &pc.cells));
             rules.push(Rule { lights });
@@ -258,11 +287,11 @@ pub(crate) fn build_balanced(map: &EnvMap, p: &BuildParams) -> Result<BuildOutpu
         let mut psi = vec![0.0; dirs.len()];
         let mut lights = Vec::with_capacity(m * p.n);
         if !dirs.is_empty() {
-            let (h, h_rad) = band(&field, dirs.len());
-            let (mut pc, sr) = solve_offsets(&field, &dirs, &mut psi, equal_share(&field, dirs.len()), BALANCE_TOLERANCE, POLISH_STEPS, h, h_rad);
+            let (h, h_rad) = band(field, dirs.len());
+            let (mut pc, sr) = solve_offsets(field, &dirs, &mut psi, equal_share(field, dirs.len()), BALANCE_TOLERANCE, POLISH_STEPS, h, h_rad);
             evaluations += sr.evaluations;
             stats.insert("composite_max_mass_rel_error".into(), json!(sr.max_rel_error));
-            take_out_emitter_area(&field, &emitters, &dirs, &psi, &mut pc.cells);
+            take_out_emitter_area(field, &emitters, &dirs, &psi, &mut pc.cells);
             let all = power_lights(&dirs, &psi, &pc.cells);
             for j in 0..m {
                 lights.extend(emitters.iter().map(|e| emitter_light(e, j > 0)));

@@ -227,10 +227,16 @@ impl Sink for CellSink<'_> {
             if mj > 0.0 {
                 let sb = self.sites.directions[b as usize];
                 for (t, &j) in cands.iter().enumerate() {
+                    // Outside the widest band no pair's band can hold the pixel: skip the
+                    // per-pair band (a square root) for most candidates.
+                    let gap = f[best] - f[t];
+                    if t == best || gap >= self.band {
+                        continue;
+                    }
                     // The pair's band: `band_rad` of angle across its boundary, where the
                     // gap x·(ω_b − ω_j) grows by |ω_b − ω_j| per radian; at most `band`.
                     let h = if self.band_rad > 0.0 { (self.band_rad * (sb - self.sites.directions[j as usize]).length()).min(self.band) } else { self.band };
-                    if t != best && f[best] - f[t] < h && h > 0.0 {
+                    if gap < h && h > 0.0 {
                         let (a, c) = if b < j { (b, j) } else { (j, b) };
                         self.pairs.push((((a as u64) << 32) | c as u64, mj / (2.0 * h)));
                         self.edge_max[b as usize] = self.edge_max[b as usize].max(m);
@@ -285,6 +291,60 @@ pub fn power_cells(field: &PixelField, sites: PowerSites, band: f64, band_rad: f
     }
     let boundary = reduce_pairs(pairs).into_iter().map(|(k, v)| ((k >> 32) as u32, k as u32, v)).collect();
     PowerCells { cells, boundary, boundary_pixel_mass }
+}
+
+/// The pixels near a boundary of a power diagram, for a pixel-exact local model of the
+/// cells ([`band_pixels`]): every lit pixel at which some site other than the winner comes
+/// within `band` of the winner's power value, with its mass and every such site's value.
+#[derive(Clone, Debug, Default)]
+pub struct BandPixels {
+    /// Mass `w‖L‖` of each pixel.
+    pub mass: Vec<f64>,
+    /// Pixel `p`'s sites are `sites[start[p]..start[p + 1]]`, in increasing site index.
+    pub start: Vec<u32>,
+    /// `(site, x·ω_site + ψ_site)` at the pixel's centre.
+    pub sites: Vec<(u32, f64)>,
+}
+
+struct BandSink {
+    band: f64,
+    norm: crate::construct::Norm,
+    out: BandPixels,
+}
+
+impl Sink for BandSink {
+    fn node(&mut self, _k: usize, _cell: u32) {}
+    fn pixel(&mut self, _x: usize, _y: usize, _d: Vec3, sr: f64, rgb: [f32; 3], cands: &[u32], f: &[f64], best: usize) {
+        let (_, m) = pixel_energy_mass(sr, rgb, self.norm);
+        let floor = f[best] - self.band;
+        if m <= 0.0 || cands.len() < 2 || !f.iter().enumerate().any(|(t, &v)| t != best && v >= floor) {
+            return;
+        }
+        self.out.mass.push(m);
+        self.out.sites.extend(cands.iter().zip(f).filter(|(_, &v)| v >= floor).map(|(&j, &v)| (j, v)));
+        self.out.start.push(self.out.sites.len() as u32);
+    }
+}
+
+/// The lit pixels of `field` whose power value under some site other than their winner is
+/// within `band` of the winner's (see [`BandPixels`]), in a fixed order (the traversal's
+/// subtrees in order). While every offset moves by less than `band / 2`, a pixel not listed
+/// keeps its cell and a listed one goes to the site of the largest listed value plus its
+/// offset's change: the cells' masses are exact functions of the offsets' changes there.
+pub fn band_pixels(field: &PixelField, sites: PowerSites, band: f64) -> BandPixels {
+    let mut out = BandPixels { start: vec![0], ..Default::default() };
+    if sites.directions.is_empty() {
+        return out;
+    }
+    let tr = Traversal { field, sites, band };
+    let norm = field.norm();
+    for part in tr.run(|| BandSink { band, norm, out: BandPixels::default() }) {
+        let base = out.sites.len() as u32;
+        out.mass.extend(part.out.mass);
+        out.start.extend(part.out.start.iter().map(|s| s + base));
+        out.sites.extend(part.out.sites);
+    }
+    out
 }
 
 struct OwnerSink<'f> {

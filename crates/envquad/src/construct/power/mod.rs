@@ -20,5 +20,5 @@
 pub mod diagram;
 pub mod solve;
 
-pub use diagram::{pixel_owners, power_cells, PowerCells, PowerSites};
-pub use solve::{equal_share, solve_offsets, water_fill, SolveReport};
+pub use diagram::{band_pixels, pixel_owners, power_cells, BandPixels, PowerCells, PowerSites};
+pub use solve::{equal_share, solve_offsets, solve_offsets_halving, water_fill, SolveReport};

@@ -183,6 +183,14 @@ fn repair_empty(field: &PixelField, directions: &[Vec3], offsets: &mut [f64], pc
 /// at the final offsets.
 #[allow(clippy::too_many_arguments)]
 pub fn solve_offsets(field: &PixelField, directions: &[Vec3], offsets: &mut [f64], share: f64, tol_rel: f64, max_steps: usize, band: f64, band_rad: f64) -> (PowerCells, SolveReport) {
+    solve_offsets_halving(field, directions, offsets, share, tol_rel, max_steps, band, band_rad, MAX_HALVINGS)
+}
+
+/// [`solve_offsets`] with at most `max_halvings` halvings of each step (a Lloyd round needs
+/// only approximate offsets: its sites move next, and a line search that runs out at pixel
+/// granularity costs a power diagram per halving).
+#[allow(clippy::too_many_arguments)]
+pub fn solve_offsets_halving(field: &PixelField, directions: &[Vec3], offsets: &mut [f64], share: f64, tol_rel: f64, max_steps: usize, band: f64, band_rad: f64, max_halvings: usize) -> (PowerCells, SolveReport) {
     let n = directions.len();
     let mut rep = SolveReport::default();
     let eval = |psi: &[f64], rep: &mut SolveReport| {
@@ -222,7 +230,7 @@ pub fn solve_offsets(field: &PixelField, directions: &[Vec3], offsets: &mut [f64
         let mut tau = 1.0;
         let mut accepted = None;
         let mut fallback = None;
-        for _ in 0..=MAX_HALVINGS {
+        for _ in 0..=max_halvings {
             let trial: Vec<f64> = offsets.iter().zip(&delta).map(|(p, d)| p + tau * d).collect();
             let tc = eval(&trial, &mut rep);
             let (tn, trel, _, tok, tempty) = errors(&tc, share, tol_rel);
