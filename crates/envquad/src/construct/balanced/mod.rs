@@ -17,9 +17,10 @@
 //!    the remaining energy `R`; [`crate::construct::power::solve`]), each step halved at most
 //!    [`ROUND_HALVINGS`] times, ψ warm-started from the previous round, then every site moved
 //!    to its cell's ‖L‖-weighted centroid; the rounds stop early once no site moves more than
-//!    θ_T (the Voronoi methods' threshold). Then, from the most nearly equal diagram seen
-//!    (largest cell against the share: a round can unbalance the cells more than the next
-//!    solve repairs), up to [`POLISH_STEPS`] steps with the sites held still. Last,
+//!    θ_T (the Voronoi methods' threshold). Then up to [`POLISH_STEPS`] steps with the sites
+//!    held still, from the last round's diagram, or, where the rounds did not converge, from
+//!    the most nearly equal one seen (largest cell against the share: a round can unbalance
+//!    the cells more than the next solve repairs); the more nearly equal is kept. Last,
 //!    where pixel granularity stalled Newton, the cells exchange boundary pixels through a
 //!    pixel-exact line search on each offset ([`exchange`]).
 //! 4. Every power cell's light sits at the cell's exact ‖L‖-weighted centroid with the
@@ -122,15 +123,18 @@ struct Diagram {
 /// Capacity-constrained Lloyd from `dirs`: up to [`LLOYD_ROUNDS`] rounds (capped by
 /// `max_iterations`) of [`STEPS_PER_ROUND`] Newton steps on the offsets (each halved at most
 /// [`ROUND_HALVINGS`] times) and a move of every site to its cell's centroid, stopping once
-/// no site moves more than θ_T; then, from the most nearly equal diagram a round saw, up to
-/// [`POLISH_STEPS`] steps with the sites held still (that diagram is kept if the polish
-/// made it less equal), and the cells exchange boundary pixels exactly
-/// ([`exchange::refine`]). Returns the final sites, offsets and cells.
+/// no site moves more than θ_T; then up to [`POLISH_STEPS`] steps with the sites held still,
+/// from the last round's diagram, or where the rounds did not converge from the most
+/// nearly equal one a round saw. The more nearly equal of the polished diagram and that
+/// one is kept, and its cells exchange boundary pixels exactly ([`exchange::refine`]).
+/// Returns the final sites, offsets and cells.
 ///
-/// Polishing the last round's diagram instead, where the rounds did not converge
-/// (2026-12-22, N = 256): its solve could stall after one step (adams_place_bridge: a cell
-/// of 14 shares), leaving the best round's diagram, power ratio adams_place_bridge 1.19,
-/// empty_warehouse_01 1.38, studio_small_03 1.11; polishing the best gives 1.06, 1.19, 1.03.
+/// Polishing the last round's diagram where the rounds did not converge (2026-12-22,
+/// N = 256): its solve could stall after one step (adams_place_bridge: a cell of 14
+/// shares), leaving the best round's unpolished diagram, power ratio adams_place_bridge
+/// 1.19, empty_warehouse_01 1.38, studio_small_03 1.11; polishing the best gives 1.06,
+/// 1.19, 1.03. Where they converged, polishing the best (an earlier round) took more
+/// diagrams for the same ratio (venice_sunset 74 → 241).
 fn relax(field: &PixelField, mut dirs: Vec<Vec3>, p: &BuildParams) -> (Vec<Vec3>, Vec<f64>, PowerCells, RelaxReport) {
     let k = dirs.len();
     let share = equal_share(field, k);
@@ -158,15 +162,17 @@ fn relax(field: &PixelField, mut dirs: Vec<Vec3>, p: &BuildParams) -> (Vec<Vec3>
         }
         dirs = cents;
     }
-    // The polish starts from the most nearly equal diagram seen (where the rounds did not
-    // converge, the last one can be far from equal, and a solve from there can stall at once);
-    // the sites stay where they are, the offsets are solved to equal energies.
+    // The sites stay where they are; the offsets are solved to equal energies. Where the
+    // rounds did not converge the last diagram can be far from equal, and a solve from there
+    // can stall at once: the polish then starts from the most nearly equal diagram seen.
     let Diagram { largest_cell, sites, offsets, cells } = best.expect("at least one round");
-    (dirs, psi) = (sites, offsets.clone());
+    if rep.max_shift_rad > theta {
+        (dirs, psi) = (sites.clone(), offsets.clone());
+    }
     let (mut pc, sr) = solve_offsets(field, &dirs, &mut psi, share, BALANCE_TOLERANCE, POLISH_STEPS, h, h_rad);
     rep.evaluations += sr.evaluations;
     if largest_cell < worst_cell(&pc) {
-        (psi, pc) = (offsets, cells);
+        (dirs, psi, pc) = (sites, offsets, cells);
     }
     // The cells that pixel granularity left unequal exchange boundary pixels exactly.
     let (pc, ex) = exchange::refine(field, &dirs, &mut psi, share, pc, h);
