@@ -55,15 +55,15 @@ use serde_json::json;
 pub const BALANCE_TOLERANCE: f64 = 0.005;
 
 /// Pixels heavier than this fraction of the water-filled share become cells of their own
-/// ([`heavy_pixels`]): near a sun's halo or a lamp the cells of a few such pixels can be
-/// matched only to about one pixel's mass, whatever the offsets (rooitou_park_1k at N = 256:
-/// a power cell of 6 pixels, the heaviest 0.94 of the share, held 2.0 shares with every
-/// pixel heavier than the share already separated). Power ratio at N = 256 with the
-/// exchange (2026-12-22): fraction 1 (only pixels heavier than the share) left rooitou_park
-/// at 1.61 and studio_small_03 at 1.81; 0.2 gives 1.08 and 1.11 (st_fagans_interior 1.07);
-/// 0.1 gave 1.02 and 1.03 but st_fagans_interior 1.30 (its rounds do not converge, and
-/// which diagram they end on is sensitive to the start).
-pub const SINGLE_PIXEL_FRACTION: f64 = 0.2;
+/// ([`heavy_pixels`]). At 1, only the pixels a cell could not hold and still be equal. A
+/// smaller fraction makes the cells more nearly equal near a sun's halo or a lamp (power
+/// ratio at N = 256, with the exchange: rooitou_park 1.32 → 1.075, studio_small_03
+/// 1.48 → 1.03, empty_warehouse_01 1.37 → 1.19 at 0.2) but puts the halo's pixels on
+/// lights of their own, and the shadowed renders say that is worse: rooitou_park K = 64
+/// (`envquad bench --quality`, docs/results/shadowed.md) 0.0147 at 0.2 against 0.0110 at 1,
+/// mean bias −0.50% against −0.08%; no other map's render changes at K ≤ 64. The renders
+/// decide (issue 24), so 1.
+pub const SINGLE_PIXEL_FRACTION: f64 = 1.0;
 
 /// Newton steps per Lloyd round while the sites still move.
 pub const STEPS_PER_ROUND: usize = 2;
