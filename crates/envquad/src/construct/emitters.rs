@@ -75,6 +75,16 @@ fn components(w: usize, h: usize, latlong: bool, inside: &[bool]) -> Vec<Vec<usi
         stack.push(start);
         while let Some(p) = stack.pop() {
             let (x, y) = ((p % w) as i64, (p / w) as i64);
+            if x >= 1 && y >= 1 && x + 1 < w as i64 && y + 1 < h as i64 {
+                // Away from the borders the 8 neighbours are plain offsets.
+                for q in [p - w - 1, p - w, p - w + 1, p - 1, p + 1, p + w - 1, p + w, p + w + 1] {
+                    if inside[q] && label[q] == u32::MAX {
+                        label[q] = id;
+                        stack.push(q);
+                    }
+                }
+                continue;
+            }
             let mut visit = |nx: i64, ny: i64| {
                 let (nx, ny) = if ny < 0 || ny >= h as i64 {
                     if !latlong {
@@ -139,9 +149,16 @@ pub fn find_emitters(map: &EnvMap, n: usize, norm: Norm) -> Vec<Emitter> {
         return Vec::new();
     }
     let inside: Vec<bool> = radiance.iter().map(|&l| l > 0.0 && l >= EMITTER_PEAK_FRACTION * peak).collect();
-    let mut cands: Vec<Emitter> = components(w, h, map.projection == Projection::LatLong, &inside).into_iter().filter_map(|c| measure(map, &geo, &sr, norm, &c)).collect();
-    cands.sort_by(|a, b| b.mass.total_cmp(&a.mass).then(a.runs[0].cmp(&b.runs[0])));
     let max_radius = EMITTER_COMPACTNESS * cell_radius_rad(n);
+    // A component covering more solid angle than a cap of radius `max_radius + reach` cannot
+    // have every pixel centre within `max_radius` of one direction (its pixels are disjoint
+    // and each lies within `reach` of its centre), so it fails the radius test below whatever
+    // its centroid: it is not measured (a bright sky band of 10⁵ pixels, say). The rule is
+    // the same; only the work is saved.
+    let cap_sr = 2.0 * std::f64::consts::PI * (1.0 - (max_radius + pixel_reach_rad(map)).min(std::f64::consts::PI).cos());
+    let fits = |c: &Vec<usize>| c.iter().map(|&p| sr[p]).sum::<f64>() <= cap_sr * (1.0 + 1e-9);
+    let mut cands: Vec<Emitter> = components(w, h, map.projection == Projection::LatLong, &inside).into_iter().filter(fits).filter_map(|c| measure(map, &geo, &sr, norm, &c)).collect();
+    cands.sort_by(|a, b| b.mass.total_cmp(&a.mass).then(a.runs[0].cmp(&b.runs[0])));
     let (mut rest_mass, mut rest_lit) = (total_mass, total_lit);
     let mut out = Vec::new();
     for c in cands {
@@ -161,6 +178,18 @@ pub fn find_emitters(map: &EnvMap, n: usize, norm: Norm) -> Vec<Emitter> {
         out.push(c);
     }
     out
+}
+
+/// An upper bound on the angle from a pixel's centre to any point of the pixel: for a
+/// lat-long pixel half its height plus half its width at the equator, `π/(2H) + π/W` (along the
+/// meridian, then along the parallel, whose angle is at most the longitude difference); π
+/// (no bound) for the other projections.
+fn pixel_reach_rad(map: &EnvMap) -> f64 {
+    use std::f64::consts::PI;
+    match map.projection {
+        Projection::LatLong => PI / (2.0 * map.height() as f64) + PI / map.width() as f64,
+        _ => PI,
+    }
 }
 
 fn measure(map: &EnvMap, geo: &crate::envmap::PixelGeometry, sr: &[f64], norm: Norm, pixels: &[usize]) -> Option<Emitter> {
