@@ -439,29 +439,37 @@ fn quality(a: BenchArgs) -> Result<()> {
         return realtime(a, out);
     }
     let mut cfg = if a.full { QualityConfig::full() } else { QualityConfig::quick() };
-    if !a.lights.is_empty() {
-        cfg.lights = a.lights.clone();
-    }
-    if let Some(s) = &a.size {
-        let wh = s.split_once('x').and_then(|(w, h)| Some((w.parse::<usize>().ok()?, h.parse::<usize>().ok()?))).filter(|&(w, h)| w > 0 && h > 0);
-        (cfg.width, cfg.height) = wh.ok_or_else(|| Error::invalid_argument(format!("--size: expected WxH with positive integers, got '{s}'")))?;
-    }
-    if let Some(spp) = a.spp {
-        cfg.spp = spp;
-    }
-    if let Some(r) = a.reference_rays {
-        cfg.reference_rays = r;
-    }
-    if cfg.spp == 0 || cfg.reference_rays == 0 || cfg.lights.contains(&0) {
-        return Err(Error::invalid_argument("--spp, --reference-rays and every --lights K must be at least 1"));
-    }
-    cfg.threads = a.threads;
-    if out.exists() && !out.is_dir() {
-        return Err(Error::io(&out, std::io::Error::new(std::io::ErrorKind::AlreadyExists, "exists and is not a folder")));
-    }
+    apply_grid_overrides(&a, &out, &mut cfg.lights, (&mut cfg.width, &mut cfg.height), &mut cfg.spp, &mut cfg.reference_rays, &mut cfg.threads)?;
     let kmax = *cfg.lights.iter().max().unwrap_or(&1);
     let (maps, meshes) = quality_inputs(&a, kmax)?;
     run_quality(&maps, &meshes, &cfg, &out)
+}
+
+/// The grid overrides both `--quality` runs take (`--lights`, `--size`, `--spp`,
+/// `--reference-rays`, `--threads`), written into the grid's fields, and the checks on them
+/// and on `out`.
+fn apply_grid_overrides(a: &BenchArgs, out: &std::path::Path, lights: &mut Vec<usize>, (width, height): (&mut usize, &mut usize), spp: &mut usize, reference_rays: &mut usize, threads: &mut Option<usize>) -> Result<()> {
+    if !a.lights.is_empty() {
+        *lights = a.lights.clone();
+    }
+    if let Some(s) = &a.size {
+        let wh = s.split_once('x').and_then(|(w, h)| Some((w.parse::<usize>().ok()?, h.parse::<usize>().ok()?))).filter(|&(w, h)| w > 0 && h > 0);
+        (*width, *height) = wh.ok_or_else(|| Error::invalid_argument(format!("--size: expected WxH with positive integers, got '{s}'")))?;
+    }
+    if let Some(s) = a.spp {
+        *spp = s;
+    }
+    if let Some(r) = a.reference_rays {
+        *reference_rays = r;
+    }
+    if *spp == 0 || *reference_rays == 0 || lights.contains(&0) {
+        return Err(Error::invalid_argument("--spp, --reference-rays and every --lights K must be at least 1"));
+    }
+    *threads = a.threads;
+    if out.exists() && !out.is_dir() {
+        return Err(Error::io(out, std::io::Error::new(std::io::ErrorKind::AlreadyExists, "exists and is not a folder")));
+    }
+    Ok(())
 }
 
 /// Meshes with their names.
@@ -496,26 +504,7 @@ fn quality_inputs(a: &BenchArgs, kmax: usize) -> Result<(Vec<EnvMap>, NamedMeshe
 fn realtime(a: BenchArgs, out: PathBuf) -> Result<()> {
     use crate::bench_realtime::{run_realtime, RealtimeConfig};
     let mut cfg = if a.full { RealtimeConfig::full() } else { RealtimeConfig::quick() };
-    if !a.lights.is_empty() {
-        cfg.lights = a.lights.clone();
-    }
-    if let Some(s) = &a.size {
-        let wh = s.split_once('x').and_then(|(w, h)| Some((w.parse::<usize>().ok()?, h.parse::<usize>().ok()?))).filter(|&(w, h)| w > 0 && h > 0);
-        (cfg.width, cfg.height) = wh.ok_or_else(|| Error::invalid_argument(format!("--size: expected WxH with positive integers, got '{s}'")))?;
-    }
-    if let Some(spp) = a.spp {
-        cfg.spp = spp;
-    }
-    if let Some(r) = a.reference_rays {
-        cfg.reference_rays = r;
-    }
-    if cfg.spp == 0 || cfg.reference_rays == 0 || cfg.lights.contains(&0) {
-        return Err(Error::invalid_argument("--spp, --reference-rays and every --lights K must be at least 1"));
-    }
-    cfg.threads = a.threads;
-    if out.exists() && !out.is_dir() {
-        return Err(Error::io(&out, std::io::Error::new(std::io::ErrorKind::AlreadyExists, "exists and is not a folder")));
-    }
+    apply_grid_overrides(&a, &out, &mut cfg.lights, (&mut cfg.width, &mut cfg.height), &mut cfg.spp, &mut cfg.reference_rays, &mut cfg.threads)?;
     let (maps, meshes) = quality_inputs(&a, 1)?;
     run_realtime(&maps, &meshes, &cfg, &out)
 }

@@ -192,6 +192,12 @@ fn pixel_reach_rad(map: &EnvMap) -> f64 {
     }
 }
 
+/// The largest angle from `direction` to one of `dirs` (0 for none), radians: found as the
+/// smallest cosine, so one angle is computed, not one per direction.
+pub(crate) fn largest_angle_rad(direction: Vec3, dirs: impl Iterator<Item = Vec3>) -> f64 {
+    dirs.min_by(|a, b| direction.dot(*a).total_cmp(&direction.dot(*b))).map_or(0.0, |d| angle_between(direction, d))
+}
+
 fn measure(map: &EnvMap, geo: &crate::envmap::PixelGeometry, sr: &[f64], norm: Norm, pixels: &[usize]) -> Option<Emitter> {
     let w = map.width();
     let (mut e, mut mass, mut dir, mut area, mut lit) = ([0.0f64; 3], 0.0, Vec3::ZERO, 0.0, 0u64);
@@ -210,9 +216,7 @@ fn measure(map: &EnvMap, geo: &crate::envmap::PixelGeometry, sr: &[f64], norm: N
         lit += (m > 0.0) as u64;
     }
     let direction = dir.try_normalized()?;
-    // The largest angle is the one of the smallest cosine (one angle, not one a pixel).
-    let farthest = pixels.iter().filter_map(|&p| geo.direction(p % w, p / w)).min_by(|a, b| direction.dot(*a).total_cmp(&direction.dot(*b)))?;
-    let radius = angle_between(direction, farthest);
+    let radius = largest_angle_rad(direction, pixels.iter().filter_map(|&p| geo.direction(p % w, p / w)));
     let mut runs: Vec<[u32; 3]> = Vec::new();
     for &p in pixels {
         let (x, y) = ((p % w) as u32, (p / w) as u32);

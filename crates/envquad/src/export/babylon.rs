@@ -137,11 +137,11 @@ pub fn scene(sel: &Selection, opts: &ExportOptions, s: &mut Sink) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::sphere::{spherical_fibonacci, Vec3};
 
-    fn sample_sh() -> Sh2Rgb {
+    pub(crate) fn sample_sh() -> Sh2Rgb {
         // A non-negative radiance: a constant plus two deltas, projected exactly.
         let mut c = [[0.0; 3]; 9];
         c[0] = [2.0, 3.0, 4.0];

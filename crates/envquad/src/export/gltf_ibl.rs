@@ -134,15 +134,7 @@ mod tests {
     /// irradiance / π at glTF normals that are the canonical normals under `frame::GLTF`.
     #[test]
     fn coefficients_round_trip_through_babylons_convention() {
-        let mut c = [[0.0; 3]; 9];
-        c[0] = [2.0, 3.0, 4.0];
-        for (d, w) in [(Vec3::new(0.6, 0.8, 0.0), [1.0, 0.5, 0.2]), (Vec3::new(0.0, -0.6, 0.8), [0.1, 0.4, 0.9])] {
-            for (i, y) in sh2::basis(d).into_iter().enumerate() {
-                for k in 0..3 {
-                    c[i][k] += w[k] * y;
-                }
-            }
-        }
+        let c = super::super::babylon::tests::sample_sh();
         let e = irradiance_coefficients(&c, sh2::IRRADIANCE_WINDOW);
         for n in spherical_fibonacci(100) {
             let y = sh2::basis(frame::GLTF.to_tool(n));

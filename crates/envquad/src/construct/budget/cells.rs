@@ -14,7 +14,7 @@
 //! gives fewer, more compact lights and more residual (docs/RESULTS.md, "Budgeted rules").
 
 use super::CellMethod;
-use crate::construct::emitters::Emitter;
+use crate::construct::emitters::{largest_angle_rad, Emitter};
 use crate::construct::kollig_keller::steering_levels::halve;
 use crate::construct::partition::{pixel_owners, NO_OWNER};
 use rayon::prelude::*;
@@ -228,9 +228,7 @@ const CELL_BAND_ROWS: usize = 16;
 pub(crate) fn finish(map: &EnvMap, mut c: Emitter, first: Vec3) -> Emitter {
     c.direction = first.normalized();
     let geo = PixelGeometry::new(map);
-    // The largest angle is the one of the smallest cosine (one angle, not one a pixel).
     let geo = &geo;
-    let farthest = c.runs.iter().flat_map(|&[y, x0, x1]| (x0..x1).filter_map(move |x| geo.direction(x as usize, y as usize))).min_by(|a, b| c.direction.dot(*a).total_cmp(&c.direction.dot(*b)));
-    c.radius_deg = farthest.map_or(0.0, |d| angle_between(c.direction, d)).to_degrees();
+    c.radius_deg = largest_angle_rad(c.direction, c.runs.iter().flat_map(|&[y, x0, x1]| (x0..x1).filter_map(move |x| geo.direction(x as usize, y as usize)))).to_degrees();
     c
 }
