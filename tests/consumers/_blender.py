@@ -1,7 +1,30 @@
 """bpy helpers shared by the Blender checks (test_blender.py, test_blender_extension.py,
-test_blender_world.py): a fresh scene set up for Cycles' deterministic, unfiltered renders."""
+test_blender_world.py): a fresh scene set up for Cycles' deterministic, unfiltered renders,
+an exported script loaded as a module, a white diffuse material."""
+
+import importlib.util
 
 import bpy
+
+
+def load_script(path):
+    """The Python file `path` (an `envquad export --to blender` script) as a module."""
+    spec = importlib.util.spec_from_file_location(path.stem.replace("-", "_"), path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def white_diffuse():
+    """A new material: a white Diffuse BSDF in place of the Principled one."""
+    mat = bpy.data.materials.new("white")
+    mat.use_nodes = True
+    nodes = mat.node_tree.nodes
+    nodes.remove(nodes["Principled BSDF"])
+    diffuse = nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Color"].default_value = (1, 1, 1, 1)
+    mat.node_tree.links.new(diffuse.outputs["BSDF"], nodes["Material Output"].inputs["Surface"])
+    return mat
 
 
 def fresh_scene(reset, spp, res):

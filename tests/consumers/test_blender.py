@@ -20,7 +20,6 @@ Checks:
    above the plane's horizon), and the render matches that sum within noise.
 """
 
-import importlib.util
 import math
 
 import numpy as np
@@ -44,13 +43,6 @@ RES, SPP = 16, 64
 SIGMAS = 6
 
 
-def load_script(path):
-    spec = importlib.util.spec_from_file_location(path.stem.replace("-", "_"), path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 def fresh_scene():
     return _blender.fresh_scene(bpy.ops.wm.read_factory_settings, SPP, RES)
 
@@ -69,14 +61,7 @@ def render_plane(sc, normal_canonical, tag):
     plane = bpy.context.active_object
     plane.rotation_mode = "QUATERNION"
     plane.rotation_quaternion = Vector((0, 0, 1)).rotation_difference(nb)
-    mat = bpy.data.materials.new("white")
-    mat.use_nodes = True
-    nodes = mat.node_tree.nodes
-    nodes.remove(nodes["Principled BSDF"])
-    diffuse = nodes.new("ShaderNodeBsdfDiffuse")
-    diffuse.inputs["Color"].default_value = (1, 1, 1, 1)
-    mat.node_tree.links.new(diffuse.outputs["BSDF"], nodes["Material Output"].inputs["Surface"])
-    plane.data.materials.append(mat)
+    plane.data.materials.append(_blender.white_diffuse())
     cam_data = bpy.data.cameras.new("cam")
     cam_data.type = "ORTHO"
     cam_data.ortho_scale = 0.5
@@ -99,7 +84,7 @@ def check_script_creates_suns():
     rule = fixture_rule(64)
     path = export(rule, "blender", W / "suns64.py")
     fresh_scene()
-    mod = load_script(path)
+    mod = _blender.load_script(path)
     mod.create()
     objs = mod.create()  # a second run replaces the first
     bpy.context.view_layer.update()  # evaluate matrix_world from the rotations the script set
@@ -121,7 +106,7 @@ def check_script_creates_suns():
 
 def check_lights_render_exact():
     rule = fixture_rule(64)
-    mod = load_script(export(rule, "blender", W / "suns64_sharp.py", "--sun-angle", "0"))
+    mod = _blender.load_script(export(rule, "blender", W / "suns64_sharp.py", "--sun-angle", "0"))
     sc = fresh_scene()
     black_world(sc)
     mod.create()
@@ -141,7 +126,7 @@ STATE = {}
 def check_map_render_matches_pixels():
     rule = fixture_rule(256)
     emb = fixture_embedded_map(rule)
-    mod = load_script(export(rule, "blender", W / "suns256_sharp.py", "--sun-angle", "0"))
+    mod = _blender.load_script(export(rule, "blender", W / "suns256_sharp.py", "--sun-angle", "0"))
     sc = fresh_scene()
     mod.use_map_as_world(str(emb), interpolation="Closest")
     pc = irradiance_piecewise_constant(read_exr_rgb(emb), NORMALS)
@@ -195,7 +180,7 @@ def soft_irradiance(dirs, weights, cones_deg, normal, k=4096):
 
 def check_soft_suns():
     rule = fixture_rule(64)
-    mod = load_script(export(rule, "blender", W / "suns64_soft.py"))
+    mod = _blender.load_script(export(rule, "blender", W / "suns64_soft.py"))
     sc = fresh_scene()
     sc.cycles.samples = 4 * SPP  # soft suns are noisier than point suns
     black_world(sc)

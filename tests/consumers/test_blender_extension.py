@@ -156,13 +156,7 @@ def check_lights_are_the_rule():
 
 def object_scene(sc):
     """A white diffuse ground (4 × 4, Z up) with a sphere on it, an orthographic camera above."""
-    mat = bpy.data.materials.new("white")
-    mat.use_nodes = True
-    nodes = mat.node_tree.nodes
-    nodes.remove(nodes["Principled BSDF"])
-    diffuse = nodes.new("ShaderNodeBsdfDiffuse")
-    diffuse.inputs["Color"].default_value = (1, 1, 1, 1)
-    mat.node_tree.links.new(diffuse.outputs["BSDF"], nodes["Material Output"].inputs["Surface"])
+    mat = _blender.white_diffuse()
     bpy.ops.mesh.primitive_plane_add(size=4)
     bpy.context.active_object.data.materials.append(mat)
     bpy.ops.mesh.primitive_uv_sphere_add(radius=0.5, location=(0.3, -0.2, 0.5), segments=48, ring_count=24)

@@ -23,7 +23,6 @@ Checks:
    + 2 %.
 """
 
-import importlib.util
 import math
 
 import numpy as np
@@ -45,33 +44,15 @@ RES, SPP, SIGMAS = 16, 64, 6
 STATE = {}
 
 
-def load_script(path):
-    spec = importlib.util.spec_from_file_location(path.stem.replace("-", "_"), path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 def fixtures():
     if not STATE:
         rule = work_dir("fixtures") / "budget-k4-map.json"
         if not rule.exists() or not rule.with_name(rule.stem + ".residual.exr").exists():
             envquad("build", "--lights", 4, "--residual", "map", "-o", rule, "-q")
         STATE.update(rule=rule, full=fixture_embedded_map(rule), residual=rule.with_name(rule.stem + ".residual.exr"),
-                     sharp=load_script(export(rule, "blender", W / "budget_sharp.py", "--sun-angle", "0")),
-                     soft=load_script(export(rule, "blender", W / "budget_soft.py")))
+                     sharp=_blender.load_script(export(rule, "blender", W / "budget_sharp.py", "--sun-angle", "0")),
+                     soft=_blender.load_script(export(rule, "blender", W / "budget_soft.py")))
     return STATE
-
-
-def white_diffuse():
-    mat = bpy.data.materials.new("white")
-    mat.use_nodes = True
-    nodes = mat.node_tree.nodes
-    nodes.remove(nodes["Principled BSDF"])
-    diffuse = nodes.new("ShaderNodeBsdfDiffuse")
-    diffuse.inputs["Color"].default_value = (1, 1, 1, 1)
-    mat.node_tree.links.new(diffuse.outputs["BSDF"], nodes["Material Output"].inputs["Surface"])
-    return mat
 
 
 def camera(sc, at, scale):
@@ -100,7 +81,7 @@ def render_plane(sc, normal_canonical, tag):
     plane = bpy.context.active_object
     plane.rotation_mode = "QUATERNION"
     plane.rotation_quaternion = Vector((0, 0, 1)).rotation_difference(nb)
-    plane.data.materials.append(white_diffuse())
+    plane.data.materials.append(_blender.white_diffuse())
     cam = camera(sc, nb, 0.5)
     px = render(sc, tag).reshape(-1, 3)
     bpy.data.objects.remove(plane)
@@ -160,9 +141,9 @@ def shadow_scene(world, tag):
         mod.use_residual_as_world(str(STATE["residual"]), interpolation="Closest")
         mod.create()
     bpy.ops.mesh.primitive_plane_add(size=2)
-    bpy.context.active_object.data.materials.append(white_diffuse())
+    bpy.context.active_object.data.materials.append(_blender.white_diffuse())
     bpy.ops.mesh.primitive_uv_sphere_add(radius=0.25, location=(0, 0, 0.4))
-    bpy.context.active_object.data.materials.append(white_diffuse())
+    bpy.context.active_object.data.materials.append(_blender.white_diffuse())
     camera(sc, Vector((0, 0, 1)), 2.0)
     return render(sc, f"shadow_{world}_{tag}")
 
