@@ -5,7 +5,8 @@
 //! - **candidates** are the connected sets of pixels whose radiance ‖L‖ is at least
 //!   [`EMITTER_PEAK_FRACTION`] of the map's peak — 8-connected in the pixel grid; on a
 //!   lat-long map also across the ±180° seam and across each pole (row 0's pixel `x`
-//!   touches row 0's pixels `x + W/2 − 1 … x + W/2 + 1`, likewise the last row). Other
+//!   touches row 0's pixels `x + W/2 − 1 … x + W/2 + 1` and those that touch it that way,
+//!   which differ only for an odd `W`; likewise the last row). Other
 //!   projections connect within the image grid only, so an emitter across a cube-face seam
 //!   becomes two (each still exact).
 //! - a candidate is **separated** when (a) its energy `∫‖L‖dω` is at least the share of one
@@ -24,6 +25,7 @@
 use crate::construct::Norm;
 use crate::envmap::{EnvMap, Projection};
 use crate::sphere::{angle_between, Vec3};
+use rayon::prelude::*;
 
 /// Candidate pixels have at least this fraction of the peak ‖L‖. Calibration from the issue:
 /// on rooitou_park_1k the connected pixels above 1% of the peak are the sun's 54 pixels with
@@ -59,64 +61,119 @@ pub fn cell_radius_rad(n: usize) -> f64 {
     (1.0 - 2.0 / n.max(1) as f64).clamp(-1.0, 1.0).acos()
 }
 
-/// Connected components of the pixels where `inside` holds (row-major labels; each
-/// component's pixels in row-major order), with lat-long seam and pole connectivity.
-fn components(w: usize, h: usize, latlong: bool, inside: &[bool]) -> Vec<Vec<usize>> {
-    let mut label = vec![u32::MAX; w * h];
-    let mut count = 0u32;
-    let mut stack = Vec::new();
-    for start in 0..w * h {
-        if !inside[start] || label[start] != u32::MAX {
-            continue;
-        }
-        let id = count;
-        count += 1;
-        label[start] = id;
-        stack.push(start);
-        while let Some(p) = stack.pop() {
-            let (x, y) = ((p % w) as i64, (p / w) as i64);
-            if x >= 1 && y >= 1 && x + 1 < w as i64 && y + 1 < h as i64 {
-                // Away from the borders the 8 neighbours are plain offsets.
-                for q in [p - w - 1, p - w, p - w + 1, p - 1, p + 1, p + w - 1, p + w, p + w + 1] {
-                    if inside[q] && label[q] == u32::MAX {
-                        label[q] = id;
-                        stack.push(q);
-                    }
-                }
-                continue;
+/// The runs `[x_begin, x_end)` of the pixels of one row where `inside` holds, left to right.
+fn row_runs(w: usize, inside: impl Fn(usize) -> bool) -> Vec<[u32; 2]> {
+    let mut runs: Vec<[u32; 2]> = Vec::new();
+    for x in 0..w {
+        if inside(x) {
+            match runs.last_mut() {
+                Some(r) if r[1] as usize == x => r[1] += 1,
+                _ => runs.push([x as u32, x as u32 + 1]),
             }
-            let mut visit = |nx: i64, ny: i64| {
-                let (nx, ny) = if ny < 0 || ny >= h as i64 {
-                    if !latlong {
-                        return;
-                    }
-                    // Across the pole: the same row, half a turn around.
-                    (nx + w as i64 / 2, if ny < 0 { 0 } else { h as i64 - 1 })
-                } else {
-                    (nx, ny)
-                };
-                let nx = if latlong { nx.rem_euclid(w as i64) } else if nx < 0 || nx >= w as i64 { return } else { nx };
-                let q = ny as usize * w + nx as usize;
-                if inside[q] && label[q] == u32::MAX {
-                    label[q] = id;
-                    stack.push(q);
+        }
+    }
+    runs
+}
+
+/// Union–find over runs, the smaller index the root, so that a component's root is its first
+/// run in row-major order.
+struct RunSets(Vec<u32>);
+
+impl RunSets {
+    fn root(&mut self, mut i: u32) -> u32 {
+        while self.0[i as usize] != i {
+            let up = self.0[self.0[i as usize] as usize];
+            self.0[i as usize] = up;
+            i = up;
+        }
+        i
+    }
+    fn join(&mut self, a: usize, b: usize) {
+        let (ra, rb) = (self.root(a as u32), self.root(b as u32));
+        let (lo, hi) = (ra.min(rb), ra.max(rb));
+        self.0[hi as usize] = lo;
+    }
+}
+
+/// The 8-connected components of the pixels given as each row's runs (`rows[y]`, from
+/// [`row_runs`]), with lat-long seam and pole connectivity (module doc): each component as
+/// its `[row, x_begin, x_end)` runs in row-major order, the components in the row-major order
+/// of their first pixels. The runs are joined, not the pixels: two runs of neighbouring rows
+/// touch when their spans widened by one pixel overlap (a sweep over both rows), a run at
+/// the seam touches the runs at the other end of its own and the neighbouring rows, and a run
+/// of the first or last row touches that row's runs half a turn around, widened by one pixel.
+/// Tested against a pixel flood fill (`tests`).
+fn components(w: usize, latlong: bool, rows: &[Vec<[u32; 2]>]) -> Vec<Vec<[u32; 3]>> {
+    let h = rows.len();
+    let mut first = Vec::with_capacity(h + 1);
+    let mut runs: Vec<[u32; 3]> = Vec::new();
+    for (y, row) in rows.iter().enumerate() {
+        first.push(runs.len());
+        runs.extend(row.iter().map(|&[a, b]| [y as u32, a, b]));
+    }
+    first.push(runs.len());
+    let mut sets = RunSets((0..runs.len() as u32).collect());
+    let wu = w as u32;
+    let seam_left = |y: usize| (first[y] < first[y + 1] && runs[first[y]][1] == 0).then_some(first[y]);
+    let seam_right = |y: usize| (first[y] < first[y + 1] && runs[first[y + 1] - 1][2] == wu).then(|| first[y + 1] - 1);
+    for y in 0..h {
+        // Within the row, across the seam.
+        if latlong {
+            if let (Some(l), Some(r)) = (seam_left(y), seam_right(y)) {
+                sets.join(l, r);
+            }
+        }
+        if y + 1 < h {
+            // Between rows y and y + 1: [a − 1, b + 1) against [c, d).
+            let (mut i, mut j) = (first[y], first[y + 1]);
+            while i < first[y + 1] && j < first[y + 2] {
+                let ([_, a, b], [_, c, d]) = (runs[i], runs[j]);
+                if c <= b && a <= d {
+                    sets.join(i, j);
                 }
-            };
-            for dy in -1..=1 {
-                for dx in -1..=1 {
-                    if dx != 0 || dy != 0 {
-                        visit(x + dx, y + dy);
+                if b < d {
+                    i += 1;
+                } else {
+                    j += 1;
+                }
+            }
+            if latlong {
+                // Pixel 0 of one row touches pixel W − 1 of the other.
+                if let (Some(l), Some(r)) = (seam_left(y), seam_right(y + 1)) {
+                    sets.join(l, r);
+                }
+                if let (Some(r), Some(l)) = (seam_right(y), seam_left(y + 1)) {
+                    sets.join(r, l);
+                }
+            }
+        }
+    }
+    if latlong && h > 0 {
+        // Across a pole: pixel x of the row touches x + W/2 − 1 … x + W/2 + 1 of the same row.
+        for y in if h == 1 { vec![0] } else { vec![0, h - 1] } {
+            for i in first[y]..first[y + 1] {
+                let [_, a, b] = runs[i];
+                let (start, len) = ((a as i64 + w as i64 / 2 - 1).rem_euclid(w as i64), b as i64 - a as i64 + 2);
+                // The touched pixels: [start, start + len) modulo W, as at most two spans.
+                let spans = if len >= w as i64 { vec![(0, w as i64)] } else if start + len <= w as i64 { vec![(start, start + len)] } else { vec![(start, w as i64), (0, start + len - w as i64)] };
+                for j in first[y]..first[y + 1] {
+                    let [_, c, d] = runs[j];
+                    if spans.iter().any(|&(s, e)| (c as i64) < e && s < d as i64) {
+                        sets.join(i, j);
                     }
                 }
             }
         }
     }
-    // Each component's pixels in row-major order: one scan of the labels.
-    let mut out: Vec<Vec<usize>> = vec![Vec::new(); count as usize];
-    for (p, &l) in label.iter().enumerate() {
-        if l != u32::MAX {
-            out[l as usize].push(p);
+    let mut id = vec![u32::MAX; runs.len()];
+    let mut out: Vec<Vec<[u32; 3]>> = Vec::new();
+    for i in 0..runs.len() {
+        let root = sets.root(i as u32) as usize;
+        if id[root] == u32::MAX {
+            id[root] = out.len() as u32;
+            out.push(Vec::new());
         }
+        out[id[root] as usize].push(runs[i]);
     }
     out
 }
@@ -126,29 +183,40 @@ pub fn find_emitters(map: &EnvMap, n: usize, norm: Norm) -> Vec<Emitter> {
     let (w, h) = (map.width(), map.height());
     let data = &map.image.data;
     let geo = crate::envmap::PixelGeometry::new(map);
-    let mut sr = vec![0.0f64; w * h];
-    let mut radiance = vec![0.0f64; w * h];
-    let (mut peak, mut total_mass, mut total_lit) = (0.0f64, 0.0, 0u64);
-    for y in 0..h {
-        for x in 0..w {
-            let i = y * w + x;
-            let a = geo.solid_angle_sr(x, y);
-            sr[i] = a;
-            if a > 0.0 {
-                radiance[i] = norm.of_f32(data[i]);
-                peak = peak.max(radiance[i]);
+    // Per row, in parallel, added in row order: the peak ‖L‖, the mass and the lit pixels.
+    let row_sums: Vec<(f64, f64, u64)> = (0..h)
+        .into_par_iter()
+        .map(|y| {
+            let (mut peak, mut mass, mut lit) = (0.0f64, 0.0f64, 0u64);
+            for x in 0..w {
+                let (p, a) = (data[y * w + x], geo.solid_angle_sr(x, y));
+                if a > 0.0 {
+                    peak = peak.max(norm.of_f32(p));
+                }
+                let m = norm.of_pixel(p, a);
+                if m > 0.0 {
+                    mass += m;
+                    lit += 1;
+                }
             }
-            let m = norm.of_pixel(data[i], a);
-            if m > 0.0 {
-                total_mass += m;
-                total_lit += 1;
-            }
-        }
-    }
+            (peak, mass, lit)
+        })
+        .collect();
+    let peak = row_sums.iter().fold(0.0f64, |p, r| p.max(r.0));
+    let (total_mass, total_lit) = row_sums.iter().fold((0.0, 0u64), |(m, l), r| (m + r.1, l + r.2));
     if peak <= 0.0 || n == 0 {
         return Vec::new();
     }
-    let inside: Vec<bool> = radiance.iter().map(|&l| l > 0.0 && l >= EMITTER_PEAK_FRACTION * peak).collect();
+    let threshold = EMITTER_PEAK_FRACTION * peak;
+    let rows: Vec<Vec<[u32; 2]>> = (0..h)
+        .into_par_iter()
+        .map(|y| {
+            row_runs(w, |x| {
+                let l = norm.of_f32(data[y * w + x]);
+                l > 0.0 && l >= threshold && geo.solid_angle_sr(x, y) > 0.0
+            })
+        })
+        .collect();
     let max_radius = EMITTER_COMPACTNESS * cell_radius_rad(n);
     // A component covering more solid angle than a cap of radius `max_radius + reach` cannot
     // have every pixel centre within `max_radius` of one direction (its pixels are disjoint
@@ -156,8 +224,19 @@ pub fn find_emitters(map: &EnvMap, n: usize, norm: Norm) -> Vec<Emitter> {
     // its centroid: it is not measured (a bright sky band of 10⁵ pixels, say). The rule is
     // the same; only the work is saved.
     let cap_sr = 2.0 * std::f64::consts::PI * (1.0 - (max_radius + pixel_reach_rad(map)).min(std::f64::consts::PI).cos());
-    let fits = |c: &Vec<usize>| c.iter().map(|&p| sr[p]).sum::<f64>() <= cap_sr * (1.0 + 1e-9);
-    let mut cands: Vec<Emitter> = components(w, h, map.projection == Projection::LatLong, &inside).into_iter().filter(fits).filter_map(|c| measure(map, &geo, &sr, norm, &c)).collect();
+    let fits = |c: &Vec<[u32; 3]>| {
+        let mut area = 0.0;
+        for &[y, x0, x1] in c {
+            for x in x0..x1 {
+                area += geo.solid_angle_sr(x as usize, y as usize);
+            }
+            if area > cap_sr * (1.0 + 1e-9) {
+                return false;
+            }
+        }
+        true
+    };
+    let mut cands: Vec<Emitter> = components(w, map.projection == Projection::LatLong, &rows).into_par_iter().filter(fits).filter_map(|c| measure(map, &geo, norm, c)).collect();
     cands.sort_by(|a, b| b.mass.total_cmp(&a.mass).then(a.runs[0].cmp(&b.runs[0])));
     let (mut rest_mass, mut rest_lit) = (total_mass, total_lit);
     let mut out = Vec::new();
@@ -198,13 +277,14 @@ pub(crate) fn largest_angle_rad(direction: Vec3, dirs: impl Iterator<Item = Vec3
     dirs.min_by(|a, b| direction.dot(*a).total_cmp(&direction.dot(*b))).map_or(0.0, |d| angle_between(direction, d))
 }
 
-fn measure(map: &EnvMap, geo: &crate::envmap::PixelGeometry, sr: &[f64], norm: Norm, pixels: &[usize]) -> Option<Emitter> {
+fn measure(map: &EnvMap, geo: &crate::envmap::PixelGeometry, norm: Norm, runs: Vec<[u32; 3]>) -> Option<Emitter> {
     let w = map.width();
+    let pixels = || runs.iter().flat_map(|&[y, x0, x1]| (x0..x1).map(move |x| (x as usize, y as usize)));
     let (mut e, mut mass, mut dir, mut area, mut lit) = ([0.0f64; 3], 0.0, Vec3::ZERO, 0.0, 0u64);
-    for &p in pixels {
-        let d = geo.direction(p % w, p / w)?;
-        let rgb = map.image.data[p];
-        let a = sr[p];
+    for (x, y) in pixels() {
+        let d = geo.direction(x, y)?;
+        let rgb = map.image.data[y * w + x];
+        let a = geo.solid_angle_sr(x, y);
         let pe = [a * rgb[0] as f64, a * rgb[1] as f64, a * rgb[2] as f64];
         let m = norm.of(pe);
         for k in 0..3 {
@@ -216,15 +296,7 @@ fn measure(map: &EnvMap, geo: &crate::envmap::PixelGeometry, sr: &[f64], norm: N
         lit += (m > 0.0) as u64;
     }
     let direction = dir.try_normalized()?;
-    let radius = largest_angle_rad(direction, pixels.iter().filter_map(|&p| geo.direction(p % w, p / w)));
-    let mut runs: Vec<[u32; 3]> = Vec::new();
-    for &p in pixels {
-        let (x, y) = ((p % w) as u32, (p / w) as u32);
-        match runs.last_mut() {
-            Some(r) if r[0] == y && r[2] == x => r[2] = x + 1,
-            _ => runs.push([y, x, x + 1]),
-        }
-    }
+    let radius = largest_angle_rad(direction, pixels().filter_map(|(x, y)| geo.direction(x, y)));
     Some(Emitter { runs, direction, energy_rgb: e, mass, solid_angle_sr: area, radius_deg: radius.to_degrees(), lit_pixels: lit })
 }
 
@@ -273,19 +345,94 @@ pub fn heavy_pixels(map: &EnvMap, k: usize, norm: Norm, fraction: f64) -> Vec<Em
 
 /// `map` with the pixels of `emitters` set to 0 (what the remaining lights are built on).
 pub fn without_emitters(map: &EnvMap, emitters: &[Emitter]) -> EnvMap {
-    let mut out = map.clone();
+    take_out(map.clone(), emitters)
+}
+
+/// [`without_emitters`] in place: `map` with the pixels of `emitters` set to 0.
+pub fn take_out(mut map: EnvMap, emitters: &[Emitter]) -> EnvMap {
     let w = map.width();
     for e in emitters {
         for &[y, x0, x1] in &e.runs {
-            out.image.data[y as usize * w + x0 as usize..y as usize * w + x1 as usize].fill([0.0; 3]);
+            map.image.data[y as usize * w + x0 as usize..y as usize * w + x1 as usize].fill([0.0; 3]);
         }
     }
-    out
+    map
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn runs_of(w: usize, h: usize, inside: &[bool]) -> Vec<Vec<[u32; 2]>> {
+        (0..h).map(|y| row_runs(w, |x| inside[y * w + x])).collect()
+    }
+
+    /// The oracle: a flood fill over the pixels, visiting the 8 neighbours of each, across the
+    /// seam and the poles on a lat-long map; components in the order of their first pixel,
+    /// each as runs.
+    fn flood_fill(w: usize, h: usize, latlong: bool, inside: &[bool]) -> Vec<Vec<[u32; 3]>> {
+        let mut label = vec![usize::MAX; w * h];
+        let mut out: Vec<Vec<usize>> = Vec::new();
+        for start in 0..w * h {
+            if !inside[start] || label[start] != usize::MAX {
+                continue;
+            }
+            let id = out.len();
+            out.push(Vec::new());
+            label[start] = id;
+            let mut stack = vec![start];
+            while let Some(p) = stack.pop() {
+                out[id].push(p);
+                let (x, y) = ((p % w) as i64, (p / w) as i64);
+                for dy in -1..=1i64 {
+                    for dx in -1..=1i64 {
+                        let (nx, ny) = (x + dx, y + dy);
+                        if (dx, dy) == (0, 0) {
+                            continue;
+                        }
+                        let targets = if ny < 0 || ny >= h as i64 {
+                            if !latlong {
+                                continue;
+                            }
+                            // Half a turn around, both ways (the same pixels for an even W).
+                            let ny = if ny < 0 { 0 } else { h as i64 - 1 };
+                            [(nx + w as i64 / 2, ny), (x - dx - w as i64 / 2, ny)]
+                        } else {
+                            [(nx, ny), (nx, ny)]
+                        };
+                        for (nx, ny) in targets {
+                            let nx = if latlong {
+                                nx.rem_euclid(w as i64)
+                            } else if nx < 0 || nx >= w as i64 {
+                                continue;
+                            } else {
+                                nx
+                            };
+                            let q = ny as usize * w + nx as usize;
+                            if inside[q] && label[q] == usize::MAX {
+                                label[q] = id;
+                                stack.push(q);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        out.into_iter()
+            .map(|mut c| {
+                c.sort_unstable();
+                let mut runs: Vec<[u32; 3]> = Vec::new();
+                for p in c {
+                    let (x, y) = ((p % w) as u32, (p / w) as u32);
+                    match runs.last_mut() {
+                        Some(r) if r[0] == y && r[2] == x => r[2] = x + 1,
+                        _ => runs.push([y, x, x + 1]),
+                    }
+                }
+                runs
+            })
+            .collect()
+    }
 
     /// Pixels in row 0 at x and x + W/2 touch across the pole; the seam wraps.
     #[test]
@@ -296,10 +443,34 @@ mod tests {
         inside[7] = true; // row 0, x = 7 = 3 + W/2
         inside[2 * w + 7] = true; // row 2, x = 7
         inside[2 * w] = true; // row 2, x = 0: touches x = 7 across the seam
-        let c = components(w, h, true, &inside);
-        assert_eq!(c.len(), 2, "{c:?}");
-        assert_eq!(c[0], vec![3, 7]);
-        assert_eq!(c[1], vec![2 * w, 2 * w + 7]);
-        assert_eq!(components(w, h, false, &inside).len(), 4);
+        let c = components(w, true, &runs_of(w, h, &inside));
+        assert_eq!(c, vec![vec![[0, 3, 4], [0, 7, 8]], vec![[2, 0, 1], [2, 7, 8]]]);
+        assert_eq!(components(w, false, &runs_of(w, h, &inside)).len(), 4);
+    }
+
+    /// The run-based components equal the pixel flood fill on random masks of every density,
+    /// odd and even widths, one and two rows, with and without lat-long connectivity.
+    #[test]
+    fn run_components_equal_a_flood_fill() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut cases = 0;
+        for (w, h) in [(1, 1), (2, 1), (5, 1), (4, 2), (7, 3), (8, 4), (16, 8), (13, 9), (32, 16)] {
+            for density in [0.1, 0.3, 0.5, 0.7, 0.9] {
+                for _ in 0..20 {
+                    let inside: Vec<bool> = (0..w * h).map(|_| (next() % 1000) as f64 / 1000.0 < density).collect();
+                    for latlong in [false, true] {
+                        assert_eq!(components(w, latlong, &runs_of(w, h, &inside)), flood_fill(w, h, latlong, &inside), "{w}×{h} latlong {latlong} {inside:?}");
+                        cases += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(cases, 9 * 5 * 20 * 2);
     }
 }

@@ -68,4 +68,96 @@ impl<'a> PixelGeometry<'a> {
             None => self.map.pixel_solid_angle_sr(x, y),
         }
     }
+    /// The pixel centre direction of the run `x0..x1` of row `y` farthest from the unit
+    /// direction `c` (the smallest `c · x`; `None` when no pixel of it has a direction).
+    ///
+    /// On a lat-long map a row's centres lie on a circle of latitude, where
+    /// `c · x = c'_y cos θ + sin θ ρ cos(φ − β)` (`c'` = `c` in the map's frame, `β` the
+    /// longitude of `c'`): a cosine of φ, smallest at `φ = β + π` and growing away from it
+    /// on either side. The farthest centre of an arc is an end of the run or one of the
+    /// centres next to `β + π`, so those few are compared, not the whole run (a cell of a
+    /// budget covers a quarter of the map). The comparison is of the same dot products a
+    /// pixel-by-pixel search makes. Other projections search pixel by pixel.
+    pub fn farthest_on_run(&self, c: Vec3, y: usize, x0: usize, x1: usize) -> Option<Vec3> {
+        let w = self.map.width();
+        let mut best: Option<(f64, Vec3)> = None;
+        let mut consider = |x: usize| {
+            if let Some(d) = self.direction(x, y) {
+                let dot = c.dot(d);
+                if best.is_none_or(|(b, _)| dot < b) {
+                    best = Some((dot, d));
+                }
+            }
+        };
+        if self.latlong.is_none() || x1 - x0 <= 8 {
+            (x0..x1).for_each(consider);
+            return best.map(|(_, d)| d);
+        }
+        let ce = self.map.world_from_env.apply_inverse(c);
+        // x = (sin φ sin θ, cos θ, −cos φ sin θ): c' · x = c'_y cos θ + sin θ (c'_x sin φ − c'_z cos φ).
+        let beta = ce.x.atan2(-ce.z);
+        // Pixel x's centre is at φ = 2π (x + ½) / W.
+        let at = ((beta + PI) / (2.0 * PI) * w as f64 - 0.5).floor() as i64;
+        consider(x0);
+        consider(x1 - 1);
+        for dx in -1..=2 {
+            let x = (at + dx).rem_euclid(w as i64) as usize;
+            if (x0..x1).contains(&x) {
+                consider(x);
+            }
+        }
+        best.map(|(_, d)| d)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::image::RgbImage;
+    use crate::sphere::{UpAxis, WorldFromEnv};
+
+    /// The few centres [`PixelGeometry::farthest_on_run`] compares give the smallest `c · x`
+    /// of the whole run: lat-long maps of even and odd widths, turned and not, directions
+    /// at the poles, on the equator and at random, runs short and long, whole rows; and the
+    /// pixel-by-pixel search of a cube strip.
+    #[test]
+    fn farthest_on_run_equals_the_pixel_by_pixel_search() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut unit = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut checked = 0;
+        for (w, h, projection) in [(16, 8, Projection::LatLong), (33, 17, Projection::LatLong), (1024, 512, Projection::LatLong), (8, 48, Projection::CubeStrip)] {
+            for turn in [None, Some(WorldFromEnv::new(UpAxis::Z, 37.0)), Some(WorldFromEnv::new(UpAxis::Y, 90.0))] {
+                let mut map = EnvMap::new(RgbImage::from_data(w, h, vec![[1.0; 3]; w * h]), projection);
+                if let Some(t) = turn {
+                    map.world_from_env = t;
+                }
+                let geo = PixelGeometry::new(&map);
+                let mut dirs = vec![Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, -1.0, 0.0), Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.3, 0.0, -0.9).normalized()];
+                for _ in 0..20 {
+                    let z = 2.0 * unit() - 1.0;
+                    let phi = 2.0 * PI * unit();
+                    let s = (1.0 - z * z).sqrt();
+                    dirs.push(Vec3::new(s * phi.cos(), z, s * phi.sin()));
+                }
+                for c in dirs {
+                    for _ in 0..10 {
+                        let y = (unit() * h as f64) as usize;
+                        let (a, b) = ((unit() * w as f64) as usize, (unit() * w as f64) as usize);
+                        for (x0, x1) in [(a.min(b), a.max(b) + 1), (0, w)] {
+                            let brute = (x0..x1).filter_map(|x| geo.direction(x, y)).map(|d| c.dot(d)).fold(f64::INFINITY, f64::min);
+                            let found = geo.farthest_on_run(c, y, x0, x1).map(|d| c.dot(d));
+                            assert_eq!(found, Some(brute), "{w}×{h} {projection:?} c {c:?} row {y} run {x0}..{x1}");
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert_eq!(checked, 4 * 3 * 24 * 10 * 2);
+    }
 }

@@ -30,7 +30,7 @@ use crate::sphere::{angle_between, Vec3};
 pub fn compact_regions(rest: &EnvMap, r: usize, f: usize, cells: CellMethod, norm: Norm) -> Result<(Vec<Emitter>, usize)> {
     let (w, h) = (rest.width(), rest.height());
     let geo = PixelGeometry::new(rest);
-    let lit = (0..w * h).filter(|&i| norm.of_pixel(rest.image.data[i], geo.solid_angle_sr(i % w, i / w)) > 0.0).count();
+    let lit: usize = (0..h).into_par_iter().map(|y| (0..w).filter(|&x| norm.of_pixel(rest.image.data[y * w + x], geo.solid_angle_sr(x, y)) > 0.0).count()).sum();
     let m = r.saturating_mul(f).min(lit);
     if m == 0 {
         return Ok((Vec::new(), 0));
@@ -72,7 +72,7 @@ pub const COARSE_LIT_PIXELS_PER_CELL: usize = 1024;
 /// [`COARSE_LIT_PIXELS_PER_CELL`] lit pixels per cell of `m` (none for a map that is not
 /// lat-long with even sides).
 fn halvings(map: &EnvMap, m: usize, norm: Norm) -> Vec<EnvMap> {
-    let lit = |level: &EnvMap| level.image.data.iter().filter(|p| norm.of_f32(**p) > 0.0).count();
+    let lit = |level: &EnvMap| level.image.data.par_iter().filter(|p| norm.of_f32(**p) > 0.0).count();
     let mut out: Vec<EnvMap> = Vec::new();
     while let Some(next) = halve(out.last().unwrap_or(map)).filter(|l| lit(l) >= COARSE_LIT_PIXELS_PER_CELL.saturating_mul(m)) {
         out.push(next);
@@ -228,7 +228,7 @@ const CELL_BAND_ROWS: usize = 16;
 pub(crate) fn finish(map: &EnvMap, mut c: Emitter, first: Vec3) -> Emitter {
     c.direction = first.normalized();
     let geo = PixelGeometry::new(map);
-    let geo = &geo;
-    c.radius_deg = largest_angle_rad(c.direction, c.runs.iter().flat_map(|&[y, x0, x1]| (x0..x1).filter_map(move |x| geo.direction(x as usize, y as usize)))).to_degrees();
+    let direction = c.direction;
+    c.radius_deg = largest_angle_rad(direction, c.runs.iter().filter_map(|&[y, x0, x1]| geo.farthest_on_run(direction, y as usize, x0 as usize, x1 as usize))).to_degrees();
     c
 }

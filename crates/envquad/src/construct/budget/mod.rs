@@ -28,7 +28,7 @@ pub mod baselines;
 pub mod cells;
 pub mod residual;
 
-use crate::construct::emitters::{find_emitters, without_emitters, Emitter};
+use crate::construct::emitters::{find_emitters, take_out, without_emitters, Emitter};
 use crate::construct::{BuildParams, Norm};
 use crate::envmap::EnvMap;
 use crate::error::{Error, Result};
@@ -155,7 +155,8 @@ fn run(map: &EnvMap, p: &BudgetParams) -> Result<BudgetOutput> {
     let mut lit: Vec<Emitter> = emitters.clone();
     lit.extend(regions.iter().cloned());
     let t_cells = t0.elapsed().as_secs_f64();
-    let residual_map = without_emitters(map, &lit);
+    // The rest without the regions' pixels (`rest` has no emitters' pixels already).
+    let residual_map = take_out(rest, &regions);
     let (res_total, sh2) = residual::project_sh2(&residual_map);
     let lights: Vec<Light> = lit
         .iter()

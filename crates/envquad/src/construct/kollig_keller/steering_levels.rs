@@ -11,6 +11,7 @@
 //! pixels along their boundaries. The relaxation on the map itself and the final pass are
 //! exact as before, so the final weights and the convergence test do not depend on this.
 
+use rayon::prelude::*;
 use crate::envmap::{latlong_row_solid_angle, EnvMap, Projection};
 use crate::image::RgbImage;
 
@@ -60,20 +61,20 @@ pub(crate) fn halve(map: &EnvMap) -> Option<EnvMap> {
         return None;
     }
     let (hw, hh) = (w / 2, h / 2);
-    let mut data = Vec::with_capacity(hw * hh);
-    for y in 0..hh {
+    let mut data = vec![[0.0f32; 3]; hw * hh];
+    // Rows in parallel: each output pixel is computed on its own, so the result does not
+    // depend on the threads.
+    data.par_chunks_mut(hw).enumerate().for_each(|(y, row)| {
         let (s0, s1) = (latlong_row_solid_angle(w, h, 2 * y), latlong_row_solid_angle(w, h, 2 * y + 1));
         let (r0, r1) = (&map.image.data[2 * y * w..(2 * y + 1) * w], &map.image.data[(2 * y + 1) * w..(2 * y + 2) * w]);
         let norm = 1.0 / (2.0 * (s0 + s1));
-        for x in 0..hw {
-            let mut px = [0.0f32; 3];
+        for (x, px) in row.iter_mut().enumerate() {
             for (c, out) in px.iter_mut().enumerate() {
                 let e = s0 * (r0[2 * x][c] as f64 + r0[2 * x + 1][c] as f64) + s1 * (r1[2 * x][c] as f64 + r1[2 * x + 1][c] as f64);
                 *out = (e * norm) as f32;
             }
-            data.push(px);
         }
-    }
+    });
     let mut half = EnvMap::new(RgbImage::from_data(hw, hh, data), Projection::LatLong);
     half.world_from_env = map.world_from_env;
     half.source = map.source.clone();
