@@ -31,7 +31,7 @@ pub(crate) trait RadialDensity {
 
 /// Gauss–Legendre nodes and weights on `[0, 1]` for `n` points, by Newton iteration on
 /// the Legendre polynomial (Golub–Welsch is not needed for these small `n`).
-fn gauss_legendre_01(n: usize) -> Vec<(f64, f64)> {
+pub(crate) fn gauss_legendre_01(n: usize) -> Vec<(f64, f64)> {
     let mut out = Vec::with_capacity(n);
     for i in 0..n {
         // Initial guess (Abramowitz & Stegun 22.16.6 style), then Newton.

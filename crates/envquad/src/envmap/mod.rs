@@ -44,7 +44,7 @@ mod angular;
 mod convert;
 mod cross;
 mod cube;
-mod disc;
+pub(crate) mod disc;
 mod geometry;
 mod load;
 mod mirror_ball;

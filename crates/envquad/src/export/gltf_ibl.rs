@@ -17,7 +17,9 @@
 //!   (no radiance image): the windowed SH irradiance / π, `E(n)/π` — non-negative for every
 //!   map by the window, the radiance a Lambertian surface reflects, i.e. the specular light of
 //!   a fully rough surface, the same at every mip up to the (small) prefilter blur; an SH
-//!   radiance itself goes negative behind bright regions and RGBD cannot hold it.
+//!   radiance itself goes negative behind bright regions and RGBD cannot hold it. Its mips
+//!   are prefiltered exactly by scaling its bands ([`sh_mip_chain`]), a map's by the texel
+//!   sum of [`super::prefilter`].
 //! - **Scale.** RGBD holds values up to 255 and keeps ~1 % only above 1, so the images and
 //!   coefficients are divided by `scale = max texel / 255` and `intensity` (Babylon: the
 //!   texture's `level` and the SH factor) is `lux_per_unit × scale`: what renders is
@@ -30,6 +32,7 @@ use crate::envmap::EnvMap;
 use crate::rule::{Residual, ResidualKind};
 use crate::sphere::sh2::{self, Sh2Rgb};
 use crate::sphere::{Vec3, WorldFromEnv};
+use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// Texels along mip 0's edge.
@@ -91,13 +94,32 @@ pub fn base_cube(residual: &Residual, map: Option<&EnvMap>, world_from_rule: &Wo
     }
 }
 
+/// The mips of an sh2 residual's `E(n)/π` (module doc), each GGX-prefiltered exactly: the
+/// function has bands ≤ 2 only, so its prefilter with mip `i`'s `α_i` is the same function
+/// with band `l` scaled by [`prefilter::sh_band_factors`]`(α_i)[l]` (Funk–Hecke), evaluated
+/// at each mip's texel centres — no texel quadrature, `O(texels)`. `None` for
+/// `--residual none`.
+pub fn sh_mip_chain(residual: &Residual) -> Option<Vec<Cube>> {
+    if residual.kind == ResidualKind::None {
+        return None;
+    }
+    Some(
+        (0..SPECULAR_MIPS)
+            .map(|i| {
+                let g = prefilter::sh_band_factors(prefilter::mip_alpha(i, SPECULAR_MIPS, SPECULAR_SIZE));
+                let window = [0, 1, 2].map(|l| residual.window[l] * g[l]);
+                Cube::from_fn(SPECULAR_SIZE >> i, |d| sh2::irradiance(&residual.sh2_rgb, window, frame::GLTF.to_canonical(d)).map(|e| (e / PI).max(0.0)))
+            })
+            .collect(),
+    )
+}
+
 /// The `EXT_lights_image_based` light of `residual` (module doc): `map` is the residual map
 /// for a `--residual map` rule (the caller reads it; `None` uses the SH), `world_from_rule`
 /// the export's rotation. `None` for `--residual none`.
 pub fn build(residual: &Residual, map: Option<&EnvMap>, world_from_rule: &WorldFromEnv, opts: &ExportOptions) -> Option<GltfIbl> {
-    let base = base_cube(residual, map, world_from_rule)?;
     let from_map = residual.kind == ResidualKind::Map && map.is_some();
-    let chain = prefilter::mip_chain(&base, SPECULAR_MIPS);
+    let chain = if from_map { prefilter::mip_chain(&base_cube(residual, map, world_from_rule)?, SPECULAR_MIPS) } else { sh_mip_chain(residual)? };
     let max = chain.iter().map(Cube::max_value).fold(0.0, f64::max);
     let scale = if max > 0.0 && max.is_finite() { max / rgbd::RGBD_MAX } else { 1.0 };
     let mut coefficients = irradiance_coefficients(&residual.sh2_rgb, residual.window);
@@ -109,8 +131,8 @@ pub fn build(residual: &Residual, map: Option<&EnvMap>, world_from_rule: &WorldF
     let mips = chain
         .iter()
         .map(|c| {
-            let face = |f: usize| rgbd::face_png(&c.faces[f].iter().map(|t| t.map(|v| v / scale)).collect::<Vec<_>>(), c.size);
-            [face(0), face(1), face(2), face(3), face(4), face(5)]
+            let faces: Vec<Vec<u8>> = (0..6).into_par_iter().map(|f| rgbd::face_png(&c.faces[f].iter().map(|t| t.map(|v| v / scale)).collect::<Vec<_>>(), c.size)).collect();
+            faces.try_into().expect("six faces")
         })
         .collect();
     let source = if from_map { "the residual map's radiance, GGX-prefiltered per mip" } else { "the residual's windowed SH irradiance / pi (an sh2 residual has no radiance image), GGX-prefiltered per mip" };
