@@ -114,6 +114,10 @@ pub fn run(a: &BuildArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&json).expect("JSON serializes"));
     } else if !a.quiet {
         let frac = stat("lights_luminance_fraction").as_f64().unwrap_or(f64::NAN);
+        // The residual's share from its own (non-negative) total, not 1 − the lights' share,
+        // which rounding can take a hair below 0 ("-0.0%") when the lights take everything.
+        let lum = |c: [f64; 3]| (0..3).map(|i| envquad::image::REC709_LUMINANCE[i] * c[i]).sum::<f64>();
+        let res_frac = if lum(set.total_rgb) > 0.0 { lum(res.total_rgb) / lum(set.total_rgb) } else { 0.0 };
         let map_note = residual_out.as_ref().map_or(String::new(), |r| format!(", residual map {}", r.display()));
         println!(
             "wrote {}: {n} light{} (budget K = {}: {} emitter{}, {} compact region{}) carrying {:.1}% of the luminance; residual {} ({:.1}%){map_note}; {:.3} s",
@@ -126,7 +130,7 @@ pub fn run(a: &BuildArgs) -> Result<()> {
             if stat("regions") == 1 { "" } else { "s" },
             100.0 * frac,
             kind.name(),
-            100.0 * (1.0 - frac),
+            100.0 * res_frac,
             stat("build_seconds").as_f64().unwrap_or(f64::NAN),
         );
         if n < a.n {
