@@ -336,7 +336,7 @@ pub(crate) fn build_balanced(map: &EnvMap, p: &BuildParams) -> Result<BuildOutpu
     stats.insert("emitters".into(), json!(compact_emitters));
     stats.insert("emitter_energy_fraction".into(), json!(emitters[..compact_emitters].iter().map(|e| e.mass).sum::<f64>() / total_mass));
     stats.insert("single_pixel_cells".into(), json!(emitters.len() - compact_emitters));
-    stats.insert("single_pixel_energy_fraction".into(), json!(emitters[compact_emitters..].iter().map(|e| e.mass).sum::<f64>() / total_mass));
+    stats.insert("single_pixel_energy_fraction".into(), json!(emitters[compact_emitters..].iter().fold(0.0, |s, e| s + e.mass) / total_mass));
     stats.insert("power_max_weight_ratio".into(), json!(worst_power_ratio));
     stats.insert("power_empty_cells".into(), json!(worst_empty));
     stats.insert("max_mass_rel_error".into(), json!(worst_err));
