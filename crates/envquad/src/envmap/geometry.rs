@@ -69,7 +69,8 @@ impl<'a> PixelGeometry<'a> {
         }
     }
     /// The pixel centre direction of the run `x0..x1` of row `y` farthest from the unit
-    /// direction `c` (the smallest `c · x`; `None` when no pixel of it has a direction).
+    /// direction `c` (the smallest `c · x`; `None` when the run is empty or no pixel of it has
+    /// a direction).
     ///
     /// On a lat-long map a row's centres lie on a circle of latitude, where
     /// `c · x = c'_y cos θ + sin θ ρ cos(φ − β)` (`c'` = `c` in the map's frame, `β` the
@@ -80,6 +81,9 @@ impl<'a> PixelGeometry<'a> {
     /// pixel-by-pixel search makes. Other projections search pixel by pixel.
     pub fn farthest_on_run(&self, c: Vec3, y: usize, x0: usize, x1: usize) -> Option<Vec3> {
         let w = self.map.width();
+        if x1 <= x0 {
+            return None;
+        }
         let mut best: Option<(f64, Vec3)> = None;
         let mut consider = |x: usize| {
             if let Some(d) = self.direction(x, y) {
