@@ -109,7 +109,7 @@ fn solved_offsets_match_the_oracle() {
 
 /// The solver's equal masses from random sites on st_fagans_interior at N = 64.
 #[test]
-#[ignore = "known failure (issue 24): from these random sites the damped Newton solve stops before equal masses when its line search is exhausted (pixel granularity); balanced builds start from median cut's sites instead"]
+#[ignore = "known failure (issue 24): from these random sites the damped Newton solve stops with cells 19% off the share when its line search is exhausted (pixel granularity), and the balanced build's boundary exchange after it only reaches 12%; balanced builds start from median cut's sites and Lloyd rounds instead"]
 fn solver_gives_equal_masses_from_random_sites() {
     let Some(map) = common::load_hdri("st_fagans_interior_1k.hdr") else { return };
     let field = PixelField::new(&map, Norm::Luminance);
