@@ -200,7 +200,7 @@ pub fn render(
                         let n = hit.shading_normal;
                         let origin = accel.offset_origin(&hit);
                         samples.clear();
-                        let point = ShadingPoint { position: hit.position, normal: n, pixel_index: pix, eye_index: j };
+                        let point = ShadingPoint { position: hit.position, normal: n, pixel_index: pix, eye_index: j, seed: settings.seed };
                         let candidates = lighting.samples(&point, &mut light_rng, &mut samples);
                         // Eq. (2): Σ_k W_k V(x, ω_k) ρ/π ⟨n, ω_k⟩⁺, the ρ/π applied once below.
                         let mut sum = [0.0f64; 3];

@@ -59,6 +59,9 @@ pub struct ShadingPoint {
     pub pixel_index: u64,
     /// Index `j` of the eye ray within its pixel, `0 .. spp`.
     pub eye_index: usize,
+    /// The render's seed (`RenderSettings::seed`), for estimators that scramble their
+    /// points per pixel.
+    pub seed: u64,
 }
 
 /// An estimator of direct illumination from an environment: see the module docs.

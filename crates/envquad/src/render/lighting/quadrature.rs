@@ -197,7 +197,7 @@ mod tests {
     #[test]
     fn perturbed_stays_in_cones_keeps_weights_and_follows_the_rng() {
         let q = QuadratureLighting::perturbed(&rule());
-        let p = ShadingPoint { position: Vec3::ZERO, normal: Vec3::Y, pixel_index: 0, eye_index: 0 };
+        let p = ShadingPoint { position: Vec3::ZERO, normal: Vec3::Y, pixel_index: 0, eye_index: 0, seed: 0 };
         let mut rng = Pcg32::new(3, 4);
         let mut again = Pcg32::new(3, 4);
         let (mut out, mut out2) = (Vec::new(), Vec::new());
@@ -233,7 +233,7 @@ mod tests {
         let alpha = 12f64.to_radians();
         let light = Light { direction: axis, weight_rgb: [1.0; 3], solid_angle_sr: 0.1, cone_angle_deg: alpha.to_degrees(), power_offset: 0.0, power_site: None, emitter_px: None };
         let q = QuadratureLighting::perturbed(&Rule { lights: vec![light; n] });
-        let p = ShadingPoint { position: Vec3::ZERO, normal: Vec3::Y, pixel_index: 0, eye_index: 0 };
+        let p = ShadingPoint { position: Vec3::ZERO, normal: Vec3::Y, pixel_index: 0, eye_index: 0, seed: 0 };
         let mut rng = Pcg32::new(11, 5);
         let mut out = Vec::new();
         let h = 1.0 - alpha.cos();
@@ -270,7 +270,7 @@ mod tests {
         let mut out = Vec::new();
         for j in 0..5 {
             out.clear();
-            let p = ShadingPoint { position: Vec3::ZERO, normal: Vec3::Y, pixel_index: 7, eye_index: j };
+            let p = ShadingPoint { position: Vec3::ZERO, normal: Vec3::Y, pixel_index: 7, eye_index: j, seed: 0 };
             let got = q.samples(&p, &mut rng, &mut out);
             assert_eq!(got[0].weight_rgb[0], if j % 2 == 0 { 1.0 } else { 9.0 });
         }

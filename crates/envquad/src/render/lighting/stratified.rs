@@ -26,8 +26,15 @@
 //!
 //! Cells of no luminance hold no light and get no shadow ray. The cells are those of the
 //! rule's builder ([`crate::construct::partition`]); an interleaved rule's eye ray `j` uses
-//! the cells of separate rule `j mod M`. The random numbers come from the pixel's own stream
-//! (three per cell), so a render depends only on its seed.
+//! the cells of separate rule `j mod M`.
+//!
+//! The three numbers of a cell's draw are stratified across the eye rays of a pixel: eye ray
+//! `j` takes point `⌊j/M⌋` of a 3-D Sobol sequence Owen-scrambled per (render seed, pixel,
+//! rule, cell) (Owen 1995; the padded replications of Kollig & Keller 2002, "Efficient
+//! multidimensional sampling"), so the pixel's draws in the sun's cell spread over the disc
+//! and those in a sky cell over the cell. Each point is uniform on its own, so the estimator
+//! stays unbiased; the stratification is what lowers its variance (`envquad demo`: RMSE 0.66×
+//! that of independent draws, docs/RESULTS.md). A render depends only on its seed.
 
 use super::{DirectLighting, LightSample, ShadingPoint};
 use crate::construct::partition::{all_pixel_owners, NO_OWNER};
@@ -35,6 +42,7 @@ use crate::envmap::{EnvMap, Projection};
 use crate::error::{Error, Result};
 use crate::image::luminance;
 use crate::random::Pcg32;
+use crate::render::sampling::{hash_combine, OwenSobol};
 use crate::rule::RuleSet;
 use crate::sphere::Vec3;
 use rayon::prelude::*;
@@ -52,14 +60,24 @@ struct Cell {
     light: u32,
 }
 
+/// One column of a cell's alias table: keep `pixel` with probability `keep`, else take
+/// `alias_pixel` (both `y · W + x`).
+#[derive(Clone, Copy, Debug)]
+struct Column {
+    keep: f64,
+    pixel: u32,
+    alias_pixel: u32,
+}
+
 /// The cells of one rule, their pixels grouped by cell.
 #[derive(Clone, Debug, Default)]
 struct CellTable {
     /// Pixel indices `y · W + x` of positive luminance, grouped by cell.
+    #[cfg_attr(not(test), allow(dead_code))]
     pixels: Vec<u32>,
-    /// Per entry of `pixels`, its alias-table column: the probability of keeping it and the
-    /// entry (index within its cell) taken otherwise.
-    alias: Vec<(f64, u32)>,
+    /// Per entry of `pixels`, its alias-table column with both pixels it can give, so that a
+    /// draw reads one entry (the table of a sky cell is far larger than the caches).
+    columns: Vec<Column>,
     cells: Vec<Cell>,
     /// Per light, its index in `cells` (`u32::MAX` for an empty cell).
     cell_of_light: Vec<u32>,
@@ -143,9 +161,8 @@ impl<'a> StratifiedLighting<'a> {
         let n = e - s;
         let x = u[0] * n as f64;
         let j = (x as usize).min(n - 1);
-        let (keep, other) = t.alias[s + j];
-        let k = s + if x - (j as f64) < keep { j } else { other as usize };
-        let pix = t.pixels[k] as usize;
+        let col = t.columns[s + j];
+        let pix = if x - (j as f64) < col.keep { col.pixel } else { col.alias_pixel } as usize;
         let (w, h) = (self.map.width(), self.map.height());
         let (x, y) = (pix % w, pix / w);
         let rgb = self.map.image.data[pix];
@@ -204,7 +221,16 @@ fn table(owners: Vec<u32>, mass: &[f64], lights: usize) -> CellTable {
             cells.push(Cell { start: s as u32, end: e as u32, mass: sum, light: l as u32 });
         }
     }
-    CellTable { pixels, alias, cells, cell_of_light, owners }
+    // Each column with its own pixel and its alias's (`alias` holds indices within the cell).
+    let mut columns: Vec<Column> = pixels.iter().map(|&p| Column { keep: 1.0, pixel: p, alias_pixel: p }).collect();
+    for c in &cells {
+        let s = c.start as usize;
+        for k in s..c.end as usize {
+            let (keep, other) = alias[k];
+            columns[k] = Column { keep, pixel: pixels[k], alias_pixel: pixels[s + other as usize] };
+        }
+    }
+    CellTable { pixels, columns, cells, cell_of_light, owners }
 }
 
 /// Vose's alias method (M. D. Vose, *A linear algorithm for generating random numbers with a
@@ -228,10 +254,16 @@ fn vose(scaled: &[f64], out: &mut [(f64, u32)]) {
 }
 
 impl DirectLighting for StratifiedLighting<'_> {
-    fn samples<'s>(&'s self, point: &ShadingPoint, rng: &mut Pcg32, out: &'s mut Vec<LightSample>) -> &'s [LightSample] {
-        let t = &self.tables[point.eye_index % self.tables.len()];
-        for c in &t.cells {
-            let u = [rng.next_f64(), rng.next_f64(), rng.next_f64()];
+    fn samples<'s>(&'s self, point: &ShadingPoint, _rng: &mut Pcg32, out: &'s mut Vec<LightSample>) -> &'s [LightSample] {
+        let m = self.tables.len();
+        let rule = point.eye_index % m;
+        let t = &self.tables[rule];
+        // Per cell, the eye rays of a pixel that use this rule draw the successive points of
+        // one Owen-scrambled Sobol sequence, scrambled per (render seed, pixel, rule, cell).
+        let base = hash_combine(hash_combine(hash_combine(point.seed as u32, (point.seed >> 32) as u32), point.pixel_index as u32 ^ ((point.pixel_index >> 32) as u32).rotate_left(16)), rule as u32);
+        let index = (point.eye_index / m) as u32;
+        for (i, c) in t.cells.iter().enumerate() {
+            let u = OwenSobol::new(hash_combine(base, i as u32)).point::<3>(index);
             if let Some(s) = self.sample_cell(t, c, u) {
                 out.push(s);
             }
