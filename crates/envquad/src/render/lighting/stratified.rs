@@ -42,7 +42,7 @@ use crate::envmap::{EnvMap, Projection};
 use crate::error::{Error, Result};
 use crate::image::luminance;
 use crate::random::Pcg32;
-use crate::render::sampling::{hash_combine, OwenSobol};
+use crate::render::sampling::{hash_combine, owen_point_from_reversed, sobol_reversed_u32};
 use crate::rule::RuleSet;
 use crate::sphere::Vec3;
 use rayon::prelude::*;
@@ -92,6 +92,8 @@ pub struct StratifiedLighting<'a> {
     tables: Vec<CellTable>,
     /// Lat-long only: per row `(cos θ₀, cos θ₁)` of its edges.
     rows: Vec<(f64, f64)>,
+    /// Lat-long only: per column `(sin φ₀, cos φ₀)` of its left edge `φ₀ = 2π x / W`.
+    cols: Vec<(f64, f64)>,
 }
 
 impl<'a> StratifiedLighting<'a> {
@@ -120,7 +122,8 @@ impl<'a> StratifiedLighting<'a> {
         } else {
             Vec::new()
         };
-        Ok(StratifiedLighting { map, tables, rows })
+        let cols = if map.projection == Projection::LatLong { (0..w).map(|x| (2.0 * PI * x as f64 / w as f64).sin_cos()).collect() } else { Vec::new() };
+        Ok(StratifiedLighting { map, tables, rows, cols })
     }
 
     /// Number of separate rules (1 unless interleaved).
@@ -171,7 +174,7 @@ impl<'a> StratifiedLighting<'a> {
             // Uniform in solid angle over the pixel: p = Y_k / M_i.
             let cos_t = (c0 + u[2] * (c1 - c0)).clamp(-1.0, 1.0);
             let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-            let (sin_p, cos_p) = (2.0 * PI * (x as f64 + u[1]) / w as f64).sin_cos();
+            let (sin_p, cos_p) = turned(self.cols[x], 2.0 * PI * u[1] / w as f64);
             (Vec3::new(sin_p * sin_t, cos_t, -cos_p * sin_t), c.mass / y_k)
         } else {
             let (px, py) = (x as f64 + u[1], y as f64 + u[2]);
@@ -184,6 +187,23 @@ impl<'a> StratifiedLighting<'a> {
         };
         Some(LightSample { direction: self.map.world_from_env.apply(dir_env), weight_rgb: rgb.map(|v| v as f64 * scale) })
     }
+}
+
+/// `(sin(φ₀ + δ), cos(φ₀ + δ))` from `(sin φ₀, cos φ₀)` and `0 ≤ δ < 2π/W`: the angle-sum
+/// formulas with `sin δ`, `cos δ` from their Taylor series, which for `δ ≤ 2π/64` stop below
+/// 1e-19 after the `δ⁹` and `δ¹⁰` terms (cheaper than a `sin_cos` per sample); larger `δ`
+/// (maps narrower than 64 pixels) take `sin_cos`.
+#[inline]
+fn turned((s0, c0): (f64, f64), delta: f64) -> (f64, f64) {
+    let (sd, cd) = if delta <= 2.0 * PI / 64.0 {
+        let d2 = delta * delta;
+        let sd = delta * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))));
+        let cd = 1.0 - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0))));
+        (sd, cd)
+    } else {
+        delta.sin_cos()
+    };
+    (s0 * cd + c0 * sd, c0 * cd - s0 * sd)
 }
 
 /// The cell table of one rule of `lights` lights from its pixel owners and the pixels' `Y Ω`.
@@ -262,8 +282,10 @@ impl DirectLighting for StratifiedLighting<'_> {
         // one Owen-scrambled Sobol sequence, scrambled per (render seed, pixel, rule, cell).
         let base = hash_combine(hash_combine(hash_combine(point.seed as u32, (point.seed >> 32) as u32), point.pixel_index as u32 ^ ((point.pixel_index >> 32) as u32).rotate_left(16)), rule as u32);
         let index = (point.eye_index / m) as u32;
+        let reversed = [sobol_reversed_u32(index, 0), sobol_reversed_u32(index, 1), sobol_reversed_u32(index, 2)];
         for (i, c) in t.cells.iter().enumerate() {
-            let u = OwenSobol::new(hash_combine(base, i as u32)).point::<3>(index);
+            // = OwenSobol::new(hash_combine(base, i)).point::<3>(index).
+            let u = owen_point_from_reversed(&reversed, hash_combine(base, i as u32));
             if let Some(s) = self.sample_cell(t, c, u) {
                 out.push(s);
             }
@@ -353,6 +375,22 @@ mod tests {
                     }
                     let b = rules.rules[j].lights[l].weight_rgb[1];
                     assert!((mean - b).abs() < 0.05 * b + 1e-12, "{method:?}: mean weight {mean} vs B = {b}");
+                }
+            }
+        }
+    }
+
+    /// `turned` gives `sin_cos` of the sum to 1e-15 (a few ulps), on both sides of its switch.
+    #[test]
+    fn turned_is_the_sine_and_cosine_of_the_sum() {
+        for w in [8usize, 63, 64, 65, 1024, 8192] {
+            for x in [0, 1, w / 3, w / 2, w - 1] {
+                let phi0 = 2.0 * PI * x as f64 / w as f64;
+                for u in [0.0, 1e-9, 0.25, 0.5, 0.999_999] {
+                    let delta = 2.0 * PI * u / w as f64;
+                    let (s, c) = turned(phi0.sin_cos(), delta);
+                    let (ws, wc) = (phi0 + delta).sin_cos();
+                    assert!((s - ws).abs() < 1e-15 && (c - wc).abs() < 1e-15, "w {w} x {x} u {u}: {s} {c} vs {ws} {wc}");
                 }
             }
         }

@@ -202,9 +202,33 @@ impl OwenSobol {
     }
 }
 
+/// Coordinates `0..N` scrambled with `seed` exactly as `OwenSobol::new(seed).point::<N>(i)`
+/// does, from `reversed[d] = sobol_reversed_u32(i, d)`: for many scrambles of the points of
+/// one index (one per cell of a rule, say), the unscrambled coordinates are computed once.
+#[inline]
+pub fn owen_point_from_reversed<const N: usize>(reversed: &[u32; N], seed: u32) -> [f64; N] {
+    let mut out = [0.0; N];
+    for (d, o) in out.iter_mut().enumerate() {
+        let x = laine_karras_permutation(reversed[d], hash_combine(seed, d as u32)).reverse_bits();
+        *o = x as f64 * (1.0 / 4_294_967_296.0);
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn points_from_reversed_coordinates_are_the_sequences() {
+        for seed in [0u32, 1, 0xdead_beef, 12345] {
+            let seq = OwenSobol::new(seed);
+            for i in 0..300u32 {
+                let r = [sobol_reversed_u32(i, 0), sobol_reversed_u32(i, 1), sobol_reversed_u32(i, 2)];
+                assert_eq!(owen_point_from_reversed(&r, seed), seq.point::<3>(i));
+            }
+        }
+    }
 
     /// True when the first `2^m` points put one point in each `2^a × 2^(m−a)` box, all a.
     fn is_net(pts: &[(u32, u32)], m: u32) -> bool {
