@@ -11,11 +11,12 @@
 //!
 //! The draw in cell `i`, exactly:
 //! 1. a pixel `k` of the cell with probability `P_k = Y_k Ω_k / M_i`, `Y_k` the luminance
-//!    of the pixel, `Ω_k` its exact solid angle, `M_i = Σ_{k ∈ Ω_i} Y_k Ω_k` (an alias table
-//!    over the cell's pixels, Walker 1977 / Vose 1991: O(1) per draw; with a binary search over
-//!    the cell's CDF instead, `envquad demo --quick`'s stratified render took 14.6× the `quad`
-//!    render's seconds, with the alias table 8.6×);
-//! 2. a point in the pixel: on lat-long maps uniformly in solid angle — `φ` uniform over the
+//!    of the pixel, `Ω_k` its exact solid angle, `M_i = Σ_{k ∈ Ω_i} Y_k Ω_k`: its row by the
+//!    first number (the CDF of the cell's rows), the pixel in the row by the second (the row's
+//!    CDF), so that points stratified in the unit square stay stratified over the cell's two
+//!    dimensions (an alias table is O(1) a draw but scatters its strata over the cell: on
+//!    `envquad demo` it left the RMSE at 2.7× this one's);
+//! 2. a point in the pixel by the third and fourth: on lat-long maps uniformly in solid angle — `φ` uniform over the
 //!    pixel's span, `cos θ` uniform over its band — so `p_i(ω) = P_k / Ω_k = Y_k / M_i`,
 //!    and the weight is `L_k M_i / Y_k`; on other projections uniformly in the pixel square,
 //!    mapped through the projection, so `p_i(ω) = P_k / J(p)` with `J` the projection's
@@ -28,8 +29,8 @@
 //! rule's builder ([`crate::construct::partition`]); an interleaved rule's eye ray `j` uses
 //! the cells of separate rule `j mod M`.
 //!
-//! The three numbers of a cell's draw are stratified across the eye rays of a pixel: eye ray
-//! `j` takes point `⌊j/M⌋` of a 3-D Sobol sequence Owen-scrambled per (render seed, pixel,
+//! The four numbers of a cell's draw are stratified across the eye rays of a pixel: eye ray
+//! `j` takes point `⌊j/M⌋` of a 4-D Sobol sequence Owen-scrambled per (render seed, pixel,
 //! rule, cell) (Owen 1995; the padded replications of Kollig & Keller 2002, "Efficient
 //! multidimensional sampling"), so the pixel's draws in the sun's cell spread over the disc
 //! and those in a sky cell over the cell. Each point is uniform on its own, so the estimator
@@ -53,6 +54,9 @@ use std::f64::consts::PI;
 struct Cell {
     start: u32,
     end: u32,
+    /// Its rows are `segments[first_segment..end_segment]` of its rule's table.
+    first_segment: u32,
+    end_segment: u32,
     /// `M_i = Σ Y_k Ω_k` over the cell's pixels (luminance × sr).
     mass: f64,
     /// The light's index in its rule.
@@ -60,24 +64,29 @@ struct Cell {
     light: u32,
 }
 
-/// One column of a cell's alias table: keep `pixel` with probability `keep`, else take
-/// `alias_pixel` (both `y · W + x`).
+/// The entries `pixels[start..end]` of one cell in one image row, with `Σ Y Ω` of the cell's
+/// rows before it (`before`) and of its own (`mass`).
 #[derive(Clone, Copy, Debug)]
-struct Column {
-    keep: f64,
-    pixel: u32,
-    alias_pixel: u32,
+struct Segment {
+    start: u32,
+    end: u32,
+    before: f64,
+    mass: f64,
 }
 
 /// The cells of one rule, their pixels grouped by cell.
 #[derive(Clone, Debug, Default)]
 struct CellTable {
-    /// Pixel indices `y · W + x` of positive luminance, grouped by cell.
-    #[cfg_attr(not(test), allow(dead_code))]
+    /// Pixel indices `y · W + x` of positive luminance, grouped by cell, row-major within it.
     pixels: Vec<u32>,
-    /// Per entry of `pixels`, its alias-table column with both pixels it can give, so that a
-    /// draw reads one entry (the table of a sky cell is far larger than the caches).
-    columns: Vec<Column>,
+    /// Per entry of `pixels`, `Σ Y Ω` of the entries of its row segment up to it, inclusive.
+    row_cdf: Vec<f64>,
+    /// Per entry of `pixels`, the guide table of its row segment ([`invert`]).
+    pixel_guide: Vec<u32>,
+    /// Per segment, the guide table of its cell's segments.
+    segment_guide: Vec<u32>,
+    /// The cells' rows: each a run of `pixels` entries in one image row.
+    segments: Vec<Segment>,
     cells: Vec<Cell>,
     /// Per light, its index in `cells` (`u32::MAX` for an empty cell).
     cell_of_light: Vec<u32>,
@@ -116,7 +125,7 @@ impl<'a> StratifiedLighting<'a> {
         if !mass.iter().any(|&m| m > 0.0) {
             return Err(Error::invalid_input(map.error_context(), "the map is black: nothing to sample"));
         }
-        let tables = owners.into_par_iter().zip(rules.rules.par_iter()).map(|(o, r)| table(o, &mass, r.lights.len())).collect();
+        let tables = owners.into_par_iter().zip(rules.rules.par_iter()).map(|(o, r)| table(o, &mass, r.lights.len(), w)).collect();
         let rows = if map.projection == Projection::LatLong {
             (0..h).map(|y| ((PI * y as f64 / h as f64).cos(), (PI * (y + 1) as f64 / h as f64).cos())).collect()
         } else {
@@ -158,26 +167,28 @@ impl<'a> StratifiedLighting<'a> {
     /// The sample of one cell for the uniform numbers `u`: direction (world frame) and
     /// weight `L / p`, or `None` off the sphere.
     #[inline]
-    fn sample_cell(&self, t: &CellTable, c: &Cell, u: [f64; 3]) -> Option<LightSample> {
-        let (s, e) = (c.start as usize, c.end as usize);
-        // Column j of the cell's alias table, kept with its probability, else its alias.
-        let n = e - s;
-        let x = u[0] * n as f64;
-        let j = (x as usize).min(n - 1);
-        let col = t.columns[s + j];
-        let pix = if x - (j as f64) < col.keep { col.pixel } else { col.alias_pixel } as usize;
+    fn sample_cell(&self, t: &CellTable, c: &Cell, u: [f64; 4]) -> Option<LightSample> {
+        // The row by u₀ (the CDF of the cell's rows), the pixel in it by u₁ (the row's CDF):
+        // stratified points stay stratified in the cell's two dimensions.
+        let (s0, s1) = (c.first_segment as usize, c.end_segment as usize);
+        let segs = &t.segments[s0..s1];
+        let g = segs[invert(|i| segs[i].before + segs[i].mass, c.mass, &t.segment_guide[s0..s1], u[0])];
+        let (p0, p1) = (g.start as usize, g.end as usize);
+        let cdf = &t.row_cdf[p0..p1];
+        let pix = t.pixels[p0 + invert(|i| cdf[i], g.mass, &t.pixel_guide[p0..p1], u[1])] as usize;
+        let u = [u[2], u[3]];
         let (w, h) = (self.map.width(), self.map.height());
         let (x, y) = (pix % w, pix / w);
         let rgb = self.map.image.data[pix];
         let y_k = luminance(rgb);
         let (dir_env, scale) = if let Some(&(c0, c1)) = self.rows.get(y) {
             // Uniform in solid angle over the pixel: p = Y_k / M_i.
-            let cos_t = (c0 + u[2] * (c1 - c0)).clamp(-1.0, 1.0);
+            let cos_t = (c0 + u[1] * (c1 - c0)).clamp(-1.0, 1.0);
             let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-            let (sin_p, cos_p) = turned(self.cols[x], 2.0 * PI * u[1] / w as f64);
+            let (sin_p, cos_p) = turned(self.cols[x], 2.0 * PI * u[0] / w as f64);
             (Vec3::new(sin_p * sin_t, cos_t, -cos_p * sin_t), c.mass / y_k)
         } else {
-            let (px, py) = (x as f64 + u[1], y as f64 + u[2]);
+            let (px, py) = (x as f64 + u[0], y as f64 + u[1]);
             let d = self.map.projection.pixel_direction(w, h, px, py)?;
             let j = self.map.projection.solid_angle_density(w, h, px, py);
             if !(j > 0.0) {
@@ -206,8 +217,41 @@ fn turned((s0, c0): (f64, f64), delta: f64) -> (f64, f64) {
     (s0 * cd + c0 * sd, c0 * cd - s0 * sd)
 }
 
+/// The index `k` of a discrete distribution drawn by `u ∈ [0, 1)`: the first `k` with
+/// `cdf(k) > u · total` (the last one if rounding leaves none), `cdf` its inclusive
+/// cumulative sums (`cdf(n − 1) = total`, `n = guide.len()`): the inversion method, which
+/// keeps stratified `u` stratified. `guide[j]` (from [`fill_guide`]) is the answer for
+/// `u = j/n`, so the scan from it is a step or two (Chen & Asau 1974's guide table); it is
+/// corrected both ways, so the result is the binary search's whatever the rounding.
+#[inline]
+fn invert(cdf: impl Fn(usize) -> f64, total: f64, guide: &[u32], u: f64) -> usize {
+    let n = guide.len();
+    let target = u * total;
+    let mut k = guide[((u * n as f64) as usize).min(n - 1)] as usize;
+    while k > 0 && cdf(k - 1) > target {
+        k -= 1;
+    }
+    while k + 1 < n && cdf(k) <= target {
+        k += 1;
+    }
+    k
+}
+
+/// `guide[j]` = the first `k` with `cdf(k) > (j/n) · total` (capped at `n − 1`).
+fn fill_guide(cdf: impl Fn(usize) -> f64, total: f64, guide: &mut [u32]) {
+    let n = guide.len();
+    let mut k = 0;
+    for (j, g) in guide.iter_mut().enumerate() {
+        let t = j as f64 / n as f64 * total;
+        while k + 1 < n && cdf(k) <= t {
+            k += 1;
+        }
+        *g = k as u32;
+    }
+}
+
 /// The cell table of one rule of `lights` lights from its pixel owners and the pixels' `Y Ω`.
-fn table(owners: Vec<u32>, mass: &[f64], lights: usize) -> CellTable {
+fn table(owners: Vec<u32>, mass: &[f64], lights: usize, w: usize) -> CellTable {
     let mut count = vec![0u32; lights];
     for (&o, &m) in owners.iter().zip(mass) {
         if o != NO_OWNER && m > 0.0 {
@@ -229,48 +273,48 @@ fn table(owners: Vec<u32>, mass: &[f64], lights: usize) -> CellTable {
             next[o as usize] += 1;
         }
     }
-    let mut alias = vec![(1.0f64, 0u32); pixels.len()];
     let mut cells = Vec::new();
     let mut cell_of_light = vec![u32::MAX; lights];
     for l in 0..lights {
         let (s, e) = (offset[l] as usize, offset[l + 1] as usize);
         let sum: f64 = pixels[s..e].iter().map(|&p| mass[p as usize]).sum();
         if e > s && sum > 0.0 {
-            vose(&pixels[s..e].iter().map(|&p| mass[p as usize] * (e - s) as f64 / sum).collect::<Vec<_>>(), &mut alias[s..e]);
             cell_of_light[l] = cells.len() as u32;
-            cells.push(Cell { start: s as u32, end: e as u32, mass: sum, light: l as u32 });
+            cells.push(Cell { start: s as u32, end: e as u32, first_segment: 0, end_segment: 0, mass: sum, light: l as u32 });
         }
     }
-    // Each column with its own pixel and its alias's (`alias` holds indices within the cell).
-    let mut columns: Vec<Column> = pixels.iter().map(|&p| Column { keep: 1.0, pixel: p, alias_pixel: p }).collect();
+    // Each cell's rows (its entries are in row-major order) and the CDF within each row.
+    let mut row_cdf = vec![0.0f64; pixels.len()];
+    let mut segments = Vec::new();
+    for c in cells.iter_mut() {
+        c.first_segment = segments.len() as u32;
+        let mut before = 0.0;
+        let mut k = c.start as usize;
+        while k < c.end as usize {
+            let y = pixels[k] as usize / w;
+            let start = k;
+            let mut run = 0.0;
+            while k < c.end as usize && pixels[k] as usize / w == y {
+                run += mass[pixels[k] as usize];
+                row_cdf[k] = run;
+                k += 1;
+            }
+            segments.push(Segment { start: start as u32, end: k as u32, before, mass: run });
+            before += run;
+        }
+        c.end_segment = segments.len() as u32;
+    }
+    let mut pixel_guide = vec![0u32; pixels.len()];
+    for g in &segments {
+        let (p0, p1) = (g.start as usize, g.end as usize);
+        fill_guide(|i| row_cdf[p0 + i], g.mass, &mut pixel_guide[p0..p1]);
+    }
+    let mut segment_guide = vec![0u32; segments.len()];
     for c in &cells {
-        let s = c.start as usize;
-        for k in s..c.end as usize {
-            let (keep, other) = alias[k];
-            columns[k] = Column { keep, pixel: pixels[k], alias_pixel: pixels[s + other as usize] };
-        }
+        let (s0, s1) = (c.first_segment as usize, c.end_segment as usize);
+        fill_guide(|i| segments[s0 + i].before + segments[s0 + i].mass, c.mass, &mut segment_guide[s0..s1]);
     }
-    CellTable { pixels, columns, cells, cell_of_light, owners }
-}
-
-/// Vose's alias method (M. D. Vose, *A linear algorithm for generating random numbers with a
-/// given distribution*, IEEE TSE 17(9), 1991): `scaled[k]` = n · P_k, into `out[k]` =
-/// (probability of keeping column k, its alias). Columns left over by rounding keep 1.
-fn vose(scaled: &[f64], out: &mut [(f64, u32)]) {
-    let mut q = scaled.to_vec();
-    let (mut small, mut large): (Vec<u32>, Vec<u32>) = (0..q.len() as u32).partition(|&k| q[k as usize] < 1.0);
-    while let (Some(&l), Some(&g)) = (small.last(), large.last()) {
-        small.pop();
-        out[l as usize] = (q[l as usize], g);
-        q[g as usize] -= 1.0 - q[l as usize];
-        if q[g as usize] < 1.0 {
-            large.pop();
-            small.push(g);
-        }
-    }
-    for k in small.into_iter().chain(large) {
-        out[k as usize] = (1.0, k);
-    }
+    CellTable { pixels, row_cdf, pixel_guide, segment_guide, segments, cells, cell_of_light, owners }
 }
 
 impl DirectLighting for StratifiedLighting<'_> {
@@ -282,9 +326,9 @@ impl DirectLighting for StratifiedLighting<'_> {
         // one Owen-scrambled Sobol sequence, scrambled per (render seed, pixel, rule, cell).
         let base = hash_combine(hash_combine(hash_combine(point.seed as u32, (point.seed >> 32) as u32), point.pixel_index as u32 ^ ((point.pixel_index >> 32) as u32).rotate_left(16)), rule as u32);
         let index = (point.eye_index / m) as u32;
-        let reversed = [sobol_reversed_u32(index, 0), sobol_reversed_u32(index, 1), sobol_reversed_u32(index, 2)];
+        let reversed = [sobol_reversed_u32(index, 0), sobol_reversed_u32(index, 1), sobol_reversed_u32(index, 2), sobol_reversed_u32(index, 3)];
         for (i, c) in t.cells.iter().enumerate() {
-            // = OwenSobol::new(hash_combine(base, i)).point::<3>(index).
+            // = OwenSobol::new(hash_combine(base, i)).point::<4>(index).
             let u = owen_point_from_reversed(&reversed, hash_combine(base, i as u32));
             if let Some(s) = self.sample_cell(t, c, u) {
                 out.push(s);
@@ -364,7 +408,7 @@ mod tests {
                     let draws = 4000;
                     let mut mean = 0.0;
                     for _ in 0..draws {
-                        let s = st.sample_cell(t, c, [rng.next_f64(), rng.next_f64(), rng.next_f64()]).unwrap();
+                        let s = st.sample_cell(t, c, [rng.next_f64(), rng.next_f64(), rng.next_f64(), rng.next_f64()]).unwrap();
                         let p = st.pdf(j, l, s.direction);
                         let lr = m.radiance(s.direction);
                         assert!(p > 0.0, "a draw lies outside its cell");
@@ -375,6 +419,30 @@ mod tests {
                     }
                     let b = rules.rules[j].lights[l].weight_rgb[1];
                     assert!((mean - b).abs() < 0.05 * b + 1e-12, "{method:?}: mean weight {mean} vs B = {b}");
+                }
+            }
+        }
+    }
+
+    /// The guided inversion is the binary search's, for every `u` of a fine grid and its
+    /// neighbours, on distributions with zero-width gaps, one heavy entry and one entry.
+    #[test]
+    fn guided_inversion_is_the_binary_search() {
+        for masses in [vec![1.0], vec![0.5, 0.5], vec![1e-9, 5.0, 1e-9, 1e-9, 3.0], vec![0.1; 37], (1..200).map(|i| ((i * 7919) % 13) as f64 + 0.01).collect::<Vec<_>>()] {
+            let mut cdf = Vec::new();
+            let mut run = 0.0;
+            for m in &masses {
+                run += m;
+                cdf.push(run);
+            }
+            let total = run;
+            let mut guide = vec![0u32; masses.len()];
+            fill_guide(|i| cdf[i], total, &mut guide);
+            for i in 0..=4000 {
+                for u in [i as f64 / 4000.0, (i as f64 / 4000.0 - 1e-12).max(0.0), (i as f64 / 4000.0 + 1e-12).min(0.999_999_999)] {
+                    let u = u.min(0.999_999_999_999);
+                    let want = cdf.partition_point(|&c| c <= u * total).min(cdf.len() - 1);
+                    assert_eq!(invert(|k| cdf[k], total, &guide, u), want, "{masses:?} u {u}");
                 }
             }
         }
@@ -393,24 +461,6 @@ mod tests {
                     assert!((s - ws).abs() < 1e-15 && (c - wc).abs() < 1e-15, "w {w} x {x} u {u}: {s} {c} vs {ws} {wc}");
                 }
             }
-        }
-    }
-
-    /// The alias table's probability of every column is exactly its share.
-    #[test]
-    fn alias_tables_give_each_entry_its_probability() {
-        let w = [5.0, 0.1, 0.1, 3.0, 1e-9, 2.0, 0.7];
-        let sum: f64 = w.iter().sum();
-        let scaled: Vec<f64> = w.iter().map(|v| v * w.len() as f64 / sum).collect();
-        let mut out = vec![(0.0, 0u32); w.len()];
-        vose(&scaled, &mut out);
-        let mut p = vec![0.0; w.len()];
-        for (j, &(keep, other)) in out.iter().enumerate() {
-            p[j] += keep / w.len() as f64;
-            p[other as usize] += (1.0 - keep) / w.len() as f64;
-        }
-        for k in 0..w.len() {
-            assert!((p[k] - w[k] / sum).abs() < 1e-12, "{k}: {} vs {}", p[k], w[k] / sum);
         }
     }
 
