@@ -309,7 +309,7 @@ pub fn run(a: DemoArgs) -> Result<()> {
         "\nPreprocessing is the rule construction (single rule: incremental scheme; interleaved: §4.2, k = 4 rounds; balanced: compact emitters \
          separated, the rest in equal-energy power cells, and M such rules for balanced-interleaved; docs/FORMAT.md, \"Balanced rules\"). \
          Render seconds are the image loop alone; the efficiency is 1 / (MSE × render seconds), higher is better at equal time. \
-         quad-stratified draws one shadow ray per cell of the single rule, proportionally to the luminance inside the cell (unbiased). \
+         quad-stratified draws one shadow ray per cell of the single rule, proportionally to the luminance inside the cell, each cell's draws stratified over the pixel's eye rays (unbiased). \
          The insets zoom 4× into the {cw}×{ch} window where the single rule's error times the reference's contrast is largest (a shadow edge; outlined in each panel). Every render uses the same eye rays (same seed and spp), so RMSE measures the \
          shadow-ray estimator, not anti-aliasing noise. The reference is rqmc with env sampling at {reference_rays} shadow rays per \
          eye ray ({}× the comparison's 32), lowered from `envquad render --method reference`'s default 256 to keep the demo near a \

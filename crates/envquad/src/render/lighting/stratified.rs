@@ -34,8 +34,10 @@
 //! rule, cell) (Owen 1995; the padded replications of Kollig & Keller 2002, "Efficient
 //! multidimensional sampling"), so the pixel's draws in the sun's cell spread over the disc
 //! and those in a sky cell over the cell. Each point is uniform on its own, so the estimator
-//! stays unbiased; the stratification is what lowers its variance (`envquad demo`: RMSE 0.66×
-//! that of independent draws, docs/RESULTS.md). A render depends only on its seed.
+//! stays unbiased; the stratification is what lowers its variance (`envquad demo` on
+//! rooitou_park, RMSE less the reference's noise: 5.00e-3 with independent draws, 3.32e-3
+//! with stratified draws through an alias table, 1.24e-3 by inversion, against rqmc's
+//! 6.55e-3; docs/results/shadowed.md). A render depends only on its seed.
 
 use super::{DirectLighting, LightSample, ShadingPoint};
 use crate::construct::partition::{all_pixel_owners, NO_OWNER};
@@ -49,7 +51,7 @@ use crate::sphere::Vec3;
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
-/// One non-empty cell: its pixels are `pixels[start..end]` of its rule's table.
+/// One non-empty cell: its pixels are `entries[start..end]` of its rule's table.
 #[derive(Clone, Copy, Debug)]
 struct Cell {
     start: u32,
@@ -64,28 +66,35 @@ struct Cell {
     light: u32,
 }
 
-/// The entries `pixels[start..end]` of one cell in one image row, with `Σ Y Ω` of the cell's
-/// rows before it (`before`) and of its own (`mass`).
+/// The entries `entries[start..end]` of one cell in one image row, with `Σ Y Ω` of the
+/// cell's rows before it (`before`) and of its own (`mass`), and its entry of the guide table
+/// of its cell's rows ([`invert`]).
 #[derive(Clone, Copy, Debug)]
 struct Segment {
     start: u32,
     end: u32,
     before: f64,
     mass: f64,
+    guide: u32,
+}
+
+/// One pixel of a cell: `y · W + x`, `Σ Y Ω` of its row segment up to it (inclusive), and
+/// its entry of the segment's guide table.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    cdf: f64,
+    pixel: u32,
+    guide: u32,
 }
 
 /// The cells of one rule, their pixels grouped by cell.
 #[derive(Clone, Debug, Default)]
 struct CellTable {
-    /// Pixel indices `y · W + x` of positive luminance, grouped by cell, row-major within it.
-    pixels: Vec<u32>,
-    /// Per entry of `pixels`, `Σ Y Ω` of the entries of its row segment up to it, inclusive.
-    row_cdf: Vec<f64>,
-    /// Per entry of `pixels`, the guide table of its row segment ([`invert`]).
-    pixel_guide: Vec<u32>,
-    /// Per segment, the guide table of its cell's segments.
-    segment_guide: Vec<u32>,
-    /// The cells' rows: each a run of `pixels` entries in one image row.
+    /// The pixels of positive luminance, grouped by cell, row-major within it, each with what
+    /// a draw reads of it (one cache line, not three arrays: a sky cell's table is far larger
+    /// than the caches).
+    entries: Vec<Entry>,
+    /// The cells' rows: each a run of `entries` in one image row.
     segments: Vec<Segment>,
     cells: Vec<Cell>,
     /// Per light, its index in `cells` (`u32::MAX` for an empty cell).
@@ -172,10 +181,9 @@ impl<'a> StratifiedLighting<'a> {
         // stratified points stay stratified in the cell's two dimensions.
         let (s0, s1) = (c.first_segment as usize, c.end_segment as usize);
         let segs = &t.segments[s0..s1];
-        let g = segs[invert(|i| segs[i].before + segs[i].mass, c.mass, &t.segment_guide[s0..s1], u[0])];
-        let (p0, p1) = (g.start as usize, g.end as usize);
-        let cdf = &t.row_cdf[p0..p1];
-        let pix = t.pixels[p0 + invert(|i| cdf[i], g.mass, &t.pixel_guide[p0..p1], u[1])] as usize;
+        let g = segs[invert(segs.len(), |i| segs[i].before + segs[i].mass, |j| segs[j].guide, c.mass, u[0])];
+        let es = &t.entries[g.start as usize..g.end as usize];
+        let pix = es[invert(es.len(), |i| es[i].cdf, |j| es[j].guide, g.mass, u[1])].pixel as usize;
         let u = [u[2], u[3]];
         let (w, h) = (self.map.width(), self.map.height());
         let (x, y) = (pix % w, pix / w);
@@ -221,13 +229,12 @@ fn turned((s0, c0): (f64, f64), delta: f64) -> (f64, f64) {
 /// `cdf(k) > u · total` (the last one if rounding leaves none), `cdf` its inclusive
 /// cumulative sums (`cdf(n − 1) = total`, `n = guide.len()`): the inversion method, which
 /// keeps stratified `u` stratified. `guide[j]` (from [`fill_guide`]) is the answer for
-/// `u = j/n`, so the scan from it is a step or two (Chen & Asau 1974's guide table); it is
+/// `u = j/n`, so the scan from it is short (Chen & Asau 1974's guide table); it is
 /// corrected both ways, so the result is the binary search's whatever the rounding.
 #[inline]
-fn invert(cdf: impl Fn(usize) -> f64, total: f64, guide: &[u32], u: f64) -> usize {
-    let n = guide.len();
+fn invert(n: usize, cdf: impl Fn(usize) -> f64, guide: impl Fn(usize) -> u32, total: f64, u: f64) -> usize {
     let target = u * total;
-    let mut k = guide[((u * n as f64) as usize).min(n - 1)] as usize;
+    let mut k = guide(((u * n as f64) as usize).min(n - 1)) as usize;
     while k > 0 && cdf(k - 1) > target {
         k -= 1;
     }
@@ -299,7 +306,7 @@ fn table(owners: Vec<u32>, mass: &[f64], lights: usize, w: usize) -> CellTable {
                 row_cdf[k] = run;
                 k += 1;
             }
-            segments.push(Segment { start: start as u32, end: k as u32, before, mass: run });
+            segments.push(Segment { start: start as u32, end: k as u32, before, mass: run, guide: 0 });
             before += run;
         }
         c.end_segment = segments.len() as u32;
@@ -314,7 +321,11 @@ fn table(owners: Vec<u32>, mass: &[f64], lights: usize, w: usize) -> CellTable {
         let (s0, s1) = (c.first_segment as usize, c.end_segment as usize);
         fill_guide(|i| segments[s0 + i].before + segments[s0 + i].mass, c.mass, &mut segment_guide[s0..s1]);
     }
-    CellTable { pixels, row_cdf, pixel_guide, segment_guide, segments, cells, cell_of_light, owners }
+    for (g, &guide) in segments.iter_mut().zip(&segment_guide) {
+        g.guide = guide;
+    }
+    let entries = pixels.iter().zip(&row_cdf).zip(&pixel_guide).map(|((&pixel, &cdf), &guide)| Entry { cdf, pixel, guide }).collect();
+    CellTable { entries, segments, cells, cell_of_light, owners }
 }
 
 impl DirectLighting for StratifiedLighting<'_> {
@@ -400,7 +411,7 @@ mod tests {
                     assert!((integral - 1.0).abs() < 5.0 * se + 1e-9, "{method:?} rule {j} light {l}: ∫ p = {integral} ± {se}");
                     // Exactly: Σ over the cell's pixels of p Ω = 1 (lat-long: p constant per pixel).
                     let exact: f64 = (t.start_end(c)).map(|k| {
-                        let pix = t.pixels[k] as usize;
+                        let pix = t.entries[k].pixel as usize;
                         let (x, y) = (pix % 64, pix / 64);
                         st.pdf(j, l, m.pixel_direction(x, y).unwrap()) * m.pixel_solid_angle_sr(x, y)
                     }).sum();
@@ -442,7 +453,7 @@ mod tests {
                 for u in [i as f64 / 4000.0, (i as f64 / 4000.0 - 1e-12).max(0.0), (i as f64 / 4000.0 + 1e-12).min(0.999_999_999)] {
                     let u = u.min(0.999_999_999_999);
                     let want = cdf.partition_point(|&c| c <= u * total).min(cdf.len() - 1);
-                    assert_eq!(invert(|k| cdf[k], total, &guide, u), want, "{masses:?} u {u}");
+                    assert_eq!(invert(cdf.len(), |k| cdf[k], |j| guide[j], total, u), want, "{masses:?} u {u}");
                 }
             }
         }
