@@ -26,6 +26,7 @@ use envquad::construct::budget::baselines::eevee_sun::{eevee_sun, BLENDER_DEFAUL
 use envquad::construct::budget::baselines::filament::filament_sh;
 use envquad::construct::budget::baselines::median_cut::median_cut_ambient;
 use envquad::construct::budget::{build_budget, cells_per_light_for, BudgetParams, CellMethod};
+use envquad::construct::Norm;
 use envquad::envmap::EnvMap;
 use envquad::plot::{Plot, Scale, Series, Style};
 use envquad::render::{make_lighting, render, Background, RenderMethod, RenderSettings, RqmcSampling, SceneAccel};
@@ -80,14 +81,10 @@ struct Row {
     ref_rel: f64,
 }
 
-fn lum(c: [f64; 3]) -> f64 {
-    (0..3).map(|i| envquad::image::REC709_LUMINANCE[i] * c[i]).sum()
-}
-
 fn lights_fraction(set: &RuleSet) -> f64 {
-    let t = lum(set.total_rgb);
+    let t = Norm::Luminance.of(set.total_rgb);
     if t > 0.0 {
-        lum(set.rules[0].total_rgb()) / t
+        Norm::Luminance.of(set.rules[0].total_rgb()) / t
     } else {
         0.0
     }

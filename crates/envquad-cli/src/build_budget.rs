@@ -116,7 +116,7 @@ pub fn run(a: &BuildArgs) -> Result<()> {
         let frac = stat("lights_luminance_fraction").as_f64().unwrap_or(f64::NAN);
         // The residual's share from its own (non-negative) total, not 1 − the lights' share,
         // which rounding can take a hair below 0 ("-0.0%") when the lights take everything.
-        let lum = |c: [f64; 3]| (0..3).map(|i| envquad::image::REC709_LUMINANCE[i] * c[i]).sum::<f64>();
+        let lum = |c: [f64; 3]| Norm::Luminance.of(c);
         let res_frac = if lum(set.total_rgb) > 0.0 { lum(res.total_rgb) / lum(set.total_rgb) } else { 0.0 };
         let map_note = residual_out.as_ref().map_or(String::new(), |r| format!(", residual map {}", r.display()));
         println!(

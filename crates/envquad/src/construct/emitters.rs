@@ -23,7 +23,7 @@
 //! pixels are recorded as `[row, x_begin, x_end)` runs, so the partition is reproducible.
 
 use crate::construct::Norm;
-use crate::envmap::{EnvMap, Projection};
+use crate::envmap::{EnvMap, PixelGeometry, Projection};
 use crate::sphere::{angle_between, Vec3};
 use rayon::prelude::*;
 
@@ -182,7 +182,7 @@ fn components(w: usize, latlong: bool, rows: &[Vec<[u32; 2]>]) -> Vec<Vec<[u32; 
 pub fn find_emitters(map: &EnvMap, n: usize, norm: Norm) -> Vec<Emitter> {
     let (w, h) = (map.width(), map.height());
     let data = &map.image.data;
-    let geo = crate::envmap::PixelGeometry::new(map);
+    let geo = PixelGeometry::new(map);
     // Per row, in parallel, added in row order: the peak ‖L‖, the mass and the lit pixels.
     let row_sums: Vec<(f64, f64, u64)> = (0..h)
         .into_par_iter()
@@ -271,13 +271,18 @@ fn pixel_reach_rad(map: &EnvMap) -> f64 {
     }
 }
 
-/// The largest angle from `direction` to one of `dirs` (0 for none), radians: found as the
-/// smallest cosine, so one angle is computed, not one per direction.
-pub(crate) fn largest_angle_rad(direction: Vec3, dirs: impl Iterator<Item = Vec3>) -> f64 {
-    dirs.min_by(|a, b| direction.dot(*a).total_cmp(&direction.dot(*b))).map_or(0.0, |d| angle_between(direction, d))
+/// The largest angle from `direction` to one of the pixel centres of `runs` (`[row, x_begin,
+/// x_end)`; 0 for none), radians: the farthest centre of each run
+/// ([`PixelGeometry::farthest_on_run`]), then the smallest cosine among those, so one angle is
+/// computed, not one per pixel.
+pub(crate) fn largest_angle_rad(geo: &PixelGeometry, direction: Vec3, runs: &[[u32; 3]]) -> f64 {
+    runs.iter()
+        .filter_map(|&[y, x0, x1]| geo.farthest_on_run(direction, y as usize, x0 as usize, x1 as usize))
+        .min_by(|a, b| direction.dot(*a).total_cmp(&direction.dot(*b)))
+        .map_or(0.0, |d| angle_between(direction, d))
 }
 
-fn measure(map: &EnvMap, geo: &crate::envmap::PixelGeometry, norm: Norm, runs: Vec<[u32; 3]>) -> Option<Emitter> {
+fn measure(map: &EnvMap, geo: &PixelGeometry, norm: Norm, runs: Vec<[u32; 3]>) -> Option<Emitter> {
     let w = map.width();
     let pixels = || runs.iter().flat_map(|&[y, x0, x1]| (x0..x1).map(move |x| (x as usize, y as usize)));
     let (mut e, mut mass, mut dir, mut area, mut lit) = ([0.0f64; 3], 0.0, Vec3::ZERO, 0.0, 0u64);
@@ -296,7 +301,7 @@ fn measure(map: &EnvMap, geo: &crate::envmap::PixelGeometry, norm: Norm, runs: V
         lit += (m > 0.0) as u64;
     }
     let direction = dir.try_normalized()?;
-    let radius = largest_angle_rad(direction, pixels().filter_map(|(x, y)| geo.direction(x, y)));
+    let radius = largest_angle_rad(geo, direction, &runs);
     Some(Emitter { runs, direction, energy_rgb: e, mass, solid_angle_sr: area, radius_deg: radius.to_degrees(), lit_pixels: lit })
 }
 
@@ -452,18 +457,12 @@ mod tests {
     /// odd and even widths, one and two rows, with and without lat-long connectivity.
     #[test]
     fn run_components_equal_a_flood_fill() {
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut rng = crate::random::Pcg32::new(0x9e37_79b9, 1);
         let mut cases = 0;
         for (w, h) in [(1, 1), (2, 1), (5, 1), (4, 2), (7, 3), (8, 4), (16, 8), (13, 9), (32, 16)] {
             for density in [0.1, 0.3, 0.5, 0.7, 0.9] {
                 for _ in 0..20 {
-                    let inside: Vec<bool> = (0..w * h).map(|_| (next() % 1000) as f64 / 1000.0 < density).collect();
+                    let inside: Vec<bool> = (0..w * h).map(|_| rng.next_f64() < density).collect();
                     for latlong in [false, true] {
                         assert_eq!(components(w, latlong, &runs_of(w, h, &inside)), flood_fill(w, h, latlong, &inside), "{w}×{h} latlong {latlong} {inside:?}");
                         cases += 1;

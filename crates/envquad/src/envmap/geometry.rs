@@ -126,13 +126,8 @@ mod tests {
     /// pixel-by-pixel search of a cube strip.
     #[test]
     fn farthest_on_run_equals_the_pixel_by_pixel_search() {
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut unit = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::random::Pcg32::new(0x2545_f491, 1);
+        let mut unit = || rng.next_f64();
         let mut checked = 0;
         for (w, h, projection) in [(16, 8, Projection::LatLong), (33, 17, Projection::LatLong), (1024, 512, Projection::LatLong), (8, 48, Projection::CubeStrip)] {
             for turn in [None, Some(WorldFromEnv::new(UpAxis::Z, 37.0)), Some(WorldFromEnv::new(UpAxis::Y, 90.0))] {

@@ -90,7 +90,7 @@ pub fn base_cube(residual: &Residual, map: Option<&EnvMap>, world_from_rule: &Wo
             }))
         }
         (ResidualKind::None, _) => None,
-        _ => Some(Cube::from_fn(SPECULAR_SIZE, |d| sh2::irradiance(&residual.sh2_rgb, residual.window, frame::GLTF.to_canonical(d)).map(|e| (e / PI).max(0.0)))),
+        _ => Some(sh_cube(residual, SPECULAR_SIZE, [1.0; 3])),
     }
 }
 
@@ -106,12 +106,17 @@ pub fn sh_mip_chain(residual: &Residual) -> Option<Vec<Cube>> {
     Some(
         (0..SPECULAR_MIPS)
             .map(|i| {
-                let g = prefilter::sh_band_factors(prefilter::mip_alpha(i, SPECULAR_MIPS, SPECULAR_SIZE));
-                let window = [0, 1, 2].map(|l| residual.window[l] * g[l]);
-                Cube::from_fn(SPECULAR_SIZE >> i, |d| sh2::irradiance(&residual.sh2_rgb, window, frame::GLTF.to_canonical(d)).map(|e| (e / PI).max(0.0)))
+                sh_cube(residual, SPECULAR_SIZE >> i, prefilter::sh_band_factors(prefilter::mip_alpha(i, SPECULAR_MIPS, SPECULAR_SIZE)))
             })
             .collect(),
     )
+}
+
+/// A `size`² cube of an sh2 residual's `E(n)/π` (module doc) in glTF's frame, band `l` of
+/// its windowed SH scaled by `band_factors[l]` (all 1: the residual itself).
+fn sh_cube(residual: &Residual, size: usize, band_factors: [f64; 3]) -> Cube {
+    let window = [0, 1, 2].map(|l| residual.window[l] * band_factors[l]);
+    Cube::from_fn(size, |d| sh2::irradiance(&residual.sh2_rgb, window, frame::GLTF.to_canonical(d)).map(|e| (e / PI).max(0.0)))
 }
 
 /// The `EXT_lights_image_based` light of `residual` (module doc): `map` is the residual map

@@ -128,25 +128,24 @@ fn source_rows(src: &Cube) -> Vec<SourceRow> {
     let mut rows = Vec::with_capacity(6 * n);
     for f in 0..6 {
         for y in 0..n {
-            let mut row = SourceRow { x: vec![0.0; padded], y: vec![0.0; padded], z: vec![0.0; padded], sa: vec![0.0; padded], e: [vec![0.0; padded], vec![0.0; padded], vec![0.0; padded]], centre: crate::sphere::Vec3::ZERO, sin_radius: 1.0 };
-            let mut sum = crate::sphere::Vec3::ZERO;
-            for x in 0..n {
-                let d = texel_direction(f, x, y, n);
-                let sa = texel_solid_angle(x, y, n);
+            let dirs: Vec<crate::sphere::Vec3> = (0..n).map(|x| texel_direction(f, x, y, n)).collect();
+            // The cone: the texel centres are within acos(min_cos) of `centre`; a margin for
+            // rounding; no cone (never skipped) when it reaches 90°.
+            let sum = dirs.iter().fold(crate::sphere::Vec3::ZERO, |s, &d| s + d);
+            let (centre, sin_radius) = match sum.try_normalized() {
+                Some(centre) => {
+                    let min_cos = dirs.iter().map(|&d| centre.dot(d)).fold(1.0, f64::min);
+                    (centre, if min_cos > 0.0 { (1.0 - min_cos * min_cos).max(0.0).sqrt() + 1e-9 } else { 1.0 + 1e-9 })
+                }
+                None => (crate::sphere::Vec3::ZERO, 1.0 + 1e-9),
+            };
+            let mut row = SourceRow { x: vec![0.0; padded], y: vec![0.0; padded], z: vec![0.0; padded], sa: vec![0.0; padded], e: [vec![0.0; padded], vec![0.0; padded], vec![0.0; padded]], centre, sin_radius };
+            for (x, d) in dirs.iter().enumerate() {
                 let l = src.faces[f][y * n + x];
-                (row.x[x], row.y[x], row.z[x], row.sa[x]) = (d.x as f32, d.y as f32, d.z as f32, sa as f32);
+                (row.x[x], row.y[x], row.z[x], row.sa[x]) = (d.x as f32, d.y as f32, d.z as f32, texel_solid_angle(x, y, n) as f32);
                 for c in 0..3 {
                     row.e[c][x] = l[c] as f32;
                 }
-                sum += d;
-            }
-            if let Some(centre) = sum.try_normalized() {
-                let min_cos = (0..n).map(|x| centre.dot(texel_direction(f, x, y, n))).fold(1.0, f64::min);
-                // The texel centres are within acos(min_cos) of `centre`; a margin for rounding.
-                let sin_radius = (1.0 - min_cos * min_cos).max(0.0).sqrt() + 1e-9;
-                (row.centre, row.sin_radius) = (centre, if min_cos > 0.0 { sin_radius } else { 1.0 + 1e-9 });
-            } else {
-                row.sin_radius = 1.0 + 1e-9;
             }
             rows.push(row);
         }
@@ -209,20 +208,28 @@ mod tests {
         [(4.0 * (d.dot(a) - 1.0)).exp() * 5.0 + 0.2, (12.0 * (d.dot(b) - 1.0)).exp() * 3.0 + 0.1 * (1.0 + d.y), 0.5 + 0.4 * d.x * d.z]
     }
 
-    /// The brute-force oracle: the same integral over 200 000 Fibonacci directions of the
-    /// continuous radiance (not of the cube's texels).
-    fn oracle(r: Vec3, alpha: f64) -> [f64; 3] {
-        let mut sum = [0.0; 3];
-        let mut wsum = 0.0;
-        for l in spherical_fibonacci(200_000) {
-            let w = kernel(r.dot(l), alpha);
-            let v = radiance(l);
+    /// The lobe's mean `Σ K(r·l) w L / Σ K(r·l) w` over weighted points `(l, L, w)`: what
+    /// every oracle here sums.
+    fn lobe_mean(r: Vec3, alpha: f64, points: impl IntoIterator<Item = (Vec3, [f64; 3], f64)>) -> [f64; 3] {
+        let (mut sum, mut wsum) = ([0.0; 3], 0.0);
+        for (l, v, weight) in points {
+            let w = kernel(r.dot(l), alpha) * weight;
             for c in 0..3 {
                 sum[c] += w * v[c];
             }
             wsum += w;
         }
         sum.map(|s| s / wsum)
+    }
+
+    /// The brute-force oracle: the same integral over `n` Fibonacci directions of the
+    /// continuous radiance `f` (not of the cube's texels).
+    fn fibonacci_oracle(r: Vec3, alpha: f64, n: usize, f: impl Fn(Vec3) -> [f64; 3]) -> [f64; 3] {
+        lobe_mean(r, alpha, spherical_fibonacci(n).into_iter().map(|l| (l, f(l), 1.0)))
+    }
+
+    fn oracle(r: Vec3, alpha: f64) -> [f64; 3] {
+        fibonacci_oracle(r, alpha, 200_000, radiance)
     }
 
     /// The cube prefilter (radiance sampled at texel centres, a 16² cube: one texel 5.6°)
@@ -255,18 +262,7 @@ mod tests {
     fn prefilter_plain(src: &Cube, alpha: f64) -> Cube {
         let n = src.size;
         let texels: Vec<(Vec3, [f64; 3], f64)> = (0..6).flat_map(|f| (0..n * n).map(move |i| (f, i % n, i / n))).map(|(f, x, y)| (texel_direction(f, x, y, n), src.faces[f][y * n + x], texel_solid_angle(x, y, n))).collect();
-        Cube::from_texels(n, |f, x, y| {
-            let r = texel_direction(f, x, y, n);
-            let (mut sum, mut wsum) = ([0.0; 3], 0.0);
-            for (d, l, sa) in &texels {
-                let w = kernel(r.dot(*d), alpha) * sa;
-                for c in 0..3 {
-                    sum[c] += w * l[c];
-                }
-                wsum += w;
-            }
-            sum.map(|s| s / wsum)
-        })
+        Cube::from_texels(n, |f, x, y| lobe_mean(texel_direction(f, x, y, n), alpha, texels.iter().copied()))
     }
 
     /// [`prefilter`] (rows skipped below the horizon, f32 lanes) equals the plain f64 loop
@@ -310,20 +306,12 @@ mod tests {
             let (mut worst_sh, mut worst_texels): (f64, f64) = (0.0, 0.0);
             for (face, x, y) in [(0, 0, 0), (1, 5, 20), (2, 16, 16), (3, 31, 2), (4, 9, 30), (5, 22, 11)] {
                 let r = texel_direction(face, x, y, 32);
-                let (mut want, mut wsum) = ([0.0; 3], 0.0);
-                for l in spherical_fibonacci(400_000) {
-                    let w = kernel(r.dot(l), alpha);
-                    let v = f(l);
-                    for k in 0..3 {
-                        want[k] += w * v[k];
-                    }
-                    wsum += w;
-                }
+                let want = fibonacci_oracle(r, alpha, 400_000, f);
                 let y_r = crate::sphere::sh2::basis(r);
                 for k in 0..3 {
                     let got: f64 = (0..9).map(|i| g[crate::sphere::sh2::band(i)] * c[i][k] * y_r[i]).sum();
-                    worst_sh = worst_sh.max((got - want[k] / wsum).abs() / (want[k] / wsum).abs());
-                    worst_texels = worst_texels.max((texel_sum.faces[face][y * 32 + x][k] - want[k] / wsum).abs() / (want[k] / wsum).abs());
+                    worst_sh = worst_sh.max((got - want[k]).abs() / want[k].abs());
+                    worst_texels = worst_texels.max((texel_sum.faces[face][y * 32 + x][k] - want[k]).abs() / want[k].abs());
                 }
             }
             eprintln!("alpha {alpha}: band factors {g:?}, worst relative error {worst_sh:.1e} (texel sum {worst_texels:.1e})");

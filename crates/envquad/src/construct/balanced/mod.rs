@@ -129,8 +129,8 @@ struct Diagram {
 /// one is kept, and its cells exchange boundary pixels exactly ([`exchange::refine`]).
 /// Returns the final sites, offsets and cells.
 ///
-/// Polishing the last round's diagram where the rounds did not converge (2026-12-22,
-/// N = 256): its solve could stall after one step (adams_place_bridge: a cell of 14
+/// Polishing the last round's diagram where the rounds did not converge (N = 256): its
+/// solve could stall after one step (adams_place_bridge: a cell of 14
 /// shares), leaving the best round's unpolished diagram, power ratio adams_place_bridge
 /// 1.19, empty_warehouse_01 1.38, studio_small_03 1.11; polishing the best gives 1.06,
 /// 1.19, 1.03. Where they converged, polishing the best (an earlier round) took more

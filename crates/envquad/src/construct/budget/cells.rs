@@ -228,7 +228,6 @@ const CELL_BAND_ROWS: usize = 16;
 pub(crate) fn finish(map: &EnvMap, mut c: Emitter, first: Vec3) -> Emitter {
     c.direction = first.normalized();
     let geo = PixelGeometry::new(map);
-    let direction = c.direction;
-    c.radius_deg = largest_angle_rad(direction, c.runs.iter().filter_map(|&[y, x0, x1]| geo.farthest_on_run(direction, y as usize, x0 as usize, x1 as usize))).to_degrees();
+    c.radius_deg = largest_angle_rad(&geo, c.direction, &c.runs).to_degrees();
     c
 }

@@ -172,7 +172,7 @@ fn run(map: &EnvMap, p: &BudgetParams) -> Result<BudgetOutput> {
     method.insert("cells".into(), json!(p.cells.name()));
     method.insert("norm".into(), json!(p.norm.name()));
     method.insert("residual".into(), json!(p.residual.name()));
-    let lum = |c: [f64; 3]| (0..3).map(|i| crate::image::REC709_LUMINANCE[i] * c[i]).sum::<f64>();
+    let lum = |c: [f64; 3]| Norm::Luminance.of(c);
     let mut stats = Map::new();
     stats.insert("emitters".into(), json!(emitters.len()));
     stats.insert("regions".into(), json!(regions.len()));

@@ -64,6 +64,14 @@ pub struct ShadingPoint {
     pub seed: u64,
 }
 
+impl ShadingPoint {
+    /// The pixel index folded to 32 bits, to seed a scramble per pixel.
+    #[inline]
+    pub fn pixel_key(&self) -> u32 {
+        self.pixel_index as u32 ^ ((self.pixel_index >> 32) as u32).rotate_left(16)
+    }
+}
+
 /// An estimator of direct illumination from an environment: see the module docs.
 pub trait DirectLighting: Sync {
     /// The candidates for one evaluation at `point`: either a slice the estimator holds

@@ -67,7 +67,7 @@ impl DirectLighting for RqmcLighting<'_> {
     fn samples<'s>(&'s self, point: &ShadingPoint, _rng: &mut Pcg32, out: &'s mut Vec<LightSample>) -> &'s [LightSample] {
         // One Owen scramble per (pixel, eye ray): the S points of an eye ray form a
         // scrambled (0, m, 2)-net when S = 2^m.
-        let s = hash_combine(hash_combine(self.seed, point.pixel_index as u32 ^ ((point.pixel_index >> 32) as u32).rotate_left(16)), point.eye_index as u32);
+        let s = hash_combine(hash_combine(self.seed, point.pixel_key()), point.eye_index as u32);
         let seq = OwenSobol::new(s);
         let inv_s = 1.0 / self.samples as f64;
         match &self.importance {

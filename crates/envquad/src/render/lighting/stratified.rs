@@ -225,12 +225,12 @@ fn turned((s0, c0): (f64, f64), delta: f64) -> (f64, f64) {
     (s0 * cd + c0 * sd, c0 * cd - s0 * sd)
 }
 
-/// The index `k` of a discrete distribution drawn by `u ∈ [0, 1)`: the first `k` with
-/// `cdf(k) > u · total` (the last one if rounding leaves none), `cdf` its inclusive
-/// cumulative sums (`cdf(n − 1) = total`, `n = guide.len()`): the inversion method, which
-/// keeps stratified `u` stratified. `guide[j]` (from [`fill_guide`]) is the answer for
-/// `u = j/n`, so the scan from it is short (Chen & Asau 1974's guide table); it is
-/// corrected both ways, so the result is the binary search's whatever the rounding.
+/// The index `k` of a discrete distribution of `n` entries drawn by `u ∈ [0, 1)`: the first
+/// `k` with `cdf(k) > u · total` (the last one if rounding leaves none), `cdf` its inclusive
+/// cumulative sums (`cdf(n − 1) = total`): the inversion method, which keeps stratified `u`
+/// stratified. `guide(j)` (from [`guide_table`]) is the answer for `u = j/n`, so the scan
+/// from it is short (Chen & Asau 1974's guide table); it is corrected both ways, so the
+/// result is the binary search's whatever the rounding.
 #[inline]
 fn invert(n: usize, cdf: impl Fn(usize) -> f64, guide: impl Fn(usize) -> u32, total: f64, u: f64) -> usize {
     let target = u * total;
@@ -244,17 +244,19 @@ fn invert(n: usize, cdf: impl Fn(usize) -> f64, guide: impl Fn(usize) -> u32, to
     k
 }
 
-/// `guide[j]` = the first `k` with `cdf(k) > (j/n) · total` (capped at `n − 1`).
-fn fill_guide(cdf: impl Fn(usize) -> f64, total: f64, guide: &mut [u32]) {
-    let n = guide.len();
+/// The guide table of [`invert`] for `n` entries of inclusive cumulative sums `cdf`:
+/// entry `j` is the first `k` with `cdf(k) > (j/n) · total` (capped at `n − 1`).
+fn guide_table(n: usize, cdf: impl Fn(usize) -> f64, total: f64) -> Vec<u32> {
     let mut k = 0;
-    for (j, g) in guide.iter_mut().enumerate() {
-        let t = j as f64 / n as f64 * total;
-        while k + 1 < n && cdf(k) <= t {
-            k += 1;
-        }
-        *g = k as u32;
-    }
+    (0..n)
+        .map(|j| {
+            let t = j as f64 / n as f64 * total;
+            while k + 1 < n && cdf(k) <= t {
+                k += 1;
+            }
+            k as u32
+        })
+        .collect()
 }
 
 /// The cell table of one rule of `lights` lights from its pixel owners and the pixels' `Y Ω`.
@@ -290,41 +292,37 @@ fn table(owners: Vec<u32>, mass: &[f64], lights: usize, w: usize) -> CellTable {
             cells.push(Cell { start: s as u32, end: e as u32, first_segment: 0, end_segment: 0, mass: sum, light: l as u32 });
         }
     }
-    // Each cell's rows (its entries are in row-major order) and the CDF within each row.
-    let mut row_cdf = vec![0.0f64; pixels.len()];
+    // Each cell's rows (its entries are in row-major order), the CDF within each row, and the
+    // guide tables of the rows' pixels and of the cell's rows.
+    let mut entries: Vec<Entry> = pixels.iter().map(|&pixel| Entry { cdf: 0.0, pixel, guide: 0 }).collect();
     let mut segments = Vec::new();
     for c in cells.iter_mut() {
         c.first_segment = segments.len() as u32;
         let mut before = 0.0;
         let mut k = c.start as usize;
         while k < c.end as usize {
-            let y = pixels[k] as usize / w;
-            let start = k;
+            let (start, y) = (k, pixels[k] as usize / w);
             let mut run = 0.0;
             while k < c.end as usize && pixels[k] as usize / w == y {
                 run += mass[pixels[k] as usize];
-                row_cdf[k] = run;
+                entries[k].cdf = run;
                 k += 1;
+            }
+            let row = &mut entries[start..k];
+            let guides = guide_table(row.len(), |i| row[i].cdf, run);
+            for (e, g) in row.iter_mut().zip(guides) {
+                e.guide = g;
             }
             segments.push(Segment { start: start as u32, end: k as u32, before, mass: run, guide: 0 });
             before += run;
         }
         c.end_segment = segments.len() as u32;
+        let segs = &mut segments[c.first_segment as usize..];
+        let guides = guide_table(segs.len(), |i| segs[i].before + segs[i].mass, c.mass);
+        for (g, guide) in segs.iter_mut().zip(guides) {
+            g.guide = guide;
+        }
     }
-    let mut pixel_guide = vec![0u32; pixels.len()];
-    for g in &segments {
-        let (p0, p1) = (g.start as usize, g.end as usize);
-        fill_guide(|i| row_cdf[p0 + i], g.mass, &mut pixel_guide[p0..p1]);
-    }
-    let mut segment_guide = vec![0u32; segments.len()];
-    for c in &cells {
-        let (s0, s1) = (c.first_segment as usize, c.end_segment as usize);
-        fill_guide(|i| segments[s0 + i].before + segments[s0 + i].mass, c.mass, &mut segment_guide[s0..s1]);
-    }
-    for (g, &guide) in segments.iter_mut().zip(&segment_guide) {
-        g.guide = guide;
-    }
-    let entries = pixels.iter().zip(&row_cdf).zip(&pixel_guide).map(|((&pixel, &cdf), &guide)| Entry { cdf, pixel, guide }).collect();
     CellTable { entries, segments, cells, cell_of_light, owners }
 }
 
@@ -335,7 +333,7 @@ impl DirectLighting for StratifiedLighting<'_> {
         let t = &self.tables[rule];
         // Per cell, the eye rays of a pixel that use this rule draw the successive points of
         // one Owen-scrambled Sobol sequence, scrambled per (render seed, pixel, rule, cell).
-        let base = hash_combine(hash_combine(hash_combine(point.seed as u32, (point.seed >> 32) as u32), point.pixel_index as u32 ^ ((point.pixel_index >> 32) as u32).rotate_left(16)), rule as u32);
+        let base = hash_combine(hash_combine(hash_combine(point.seed as u32, (point.seed >> 32) as u32), point.pixel_key()), rule as u32);
         let index = (point.eye_index / m) as u32;
         let reversed = [sobol_reversed_u32(index, 0), sobol_reversed_u32(index, 1), sobol_reversed_u32(index, 2), sobol_reversed_u32(index, 3)];
         for (i, c) in t.cells.iter().enumerate() {
@@ -447,8 +445,7 @@ mod tests {
                 cdf.push(run);
             }
             let total = run;
-            let mut guide = vec![0u32; masses.len()];
-            fill_guide(|i| cdf[i], total, &mut guide);
+            let guide = guide_table(cdf.len(), |i| cdf[i], total);
             for i in 0..=4000 {
                 for u in [i as f64 / 4000.0, (i as f64 / 4000.0 - 1e-12).max(0.0), (i as f64 / 4000.0 + 1e-12).min(0.999_999_999)] {
                     let u = u.min(0.999_999_999_999);
