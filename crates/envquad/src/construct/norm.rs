@@ -1,6 +1,6 @@
 //! The norm ‖·‖ of RGB radiance used for mass centroids and for "the heaviest light".
 
-use crate::image::REC709_LUMINANCE;
+use crate::image::luminance_f64;
 
 /// How an RGB value is turned into the scalar mass of Kollig & Keller's centroid
 /// (`‖L_hdr(ω)‖` in §2) and the scalar weight `‖B_i‖` that picks the cell to split (§3).
@@ -33,7 +33,7 @@ impl Norm {
     #[inline]
     pub fn of(self, rgb: [f64; 3]) -> f64 {
         match self {
-            Norm::Luminance => REC709_LUMINANCE[0] * rgb[0] + REC709_LUMINANCE[1] * rgb[1] + REC709_LUMINANCE[2] * rgb[2],
+            Norm::Luminance => luminance_f64(rgb),
             Norm::Average => (rgb[0] + rgb[1] + rgb[2]) / 3.0,
             Norm::Max => rgb[0].max(rgb[1]).max(rgb[2]),
         }

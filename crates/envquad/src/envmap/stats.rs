@@ -5,7 +5,7 @@
 //! are reported separately as `off_sphere_pixels`.
 
 use super::{EnvMap, Projection};
-use crate::image::{luminance, REC709_LUMINANCE};
+use crate::image::{luminance, luminance_f64};
 use crate::sphere::{Vec3, FULL_SPHERE_SR};
 use rayon::prelude::*;
 
@@ -155,7 +155,7 @@ pub fn stats(map: &EnvMap) -> MapStats {
         .into_iter()
         .fold(Pass1::EMPTY, Pass1::merge);
     let total_rgb = map.total_rgb();
-    let total_luminance = (0..3).map(|c| REC709_LUMINANCE[c] * total_rgb[c]).sum::<f64>();
+    let total_luminance = luminance_f64(total_rgb);
     let all_black = p1.max <= 0.0;
     let (min_l, max_l) = if p1.sphere == 0 { (0.0, 0.0) } else { (p1.min, p1.max.max(0.0)) };
     let dynamic_range = if all_black { 0.0 } else { max_l / p1.min_nonzero };

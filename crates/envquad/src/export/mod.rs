@@ -57,7 +57,7 @@ pub use text::Sink;
 pub use embed::{embed_rule, embedded_rule_exr_bytes, read_embedded_rule, read_embedded_rule_bytes, read_rule_or_embedded, read_rule_or_embedded_bytes, read_rule_or_embedded_from, EMBED_ATTRIBUTE};
 
 use crate::error::{Error, Result};
-use crate::image::REC709_LUMINANCE;
+use crate::image::luminance_f64;
 use crate::rule::RuleSet;
 use crate::sphere::{Vec3, WorldFromEnv};
 use std::path::Path;
@@ -201,7 +201,7 @@ pub struct ExportLight {
 impl ExportLight {
     /// Rec. 709 luminance of the weight.
     pub fn luminance(&self) -> f64 {
-        (0..3).map(|c| REC709_LUMINANCE[c] * self.weight_rgb[c]).sum()
+        luminance_f64(self.weight_rgb)
     }
     /// The colour × strength split used by every target with separate colour and intensity:
     /// `strength = max(r, g, b)`, `colour = B / strength` (each component in [0, 1], the largest

@@ -23,7 +23,7 @@
 
 use super::text::Sink;
 use super::{ExportOptions, Selection};
-use crate::image::REC709_LUMINANCE;
+use crate::image::luminance_f64;
 use serde_json::json;
 
 fn uuid(kind: u32, i: usize) -> String {
@@ -46,8 +46,7 @@ pub fn hex_colour_intensity(b: [f64; 3]) -> (u32, [f64; 3], f64) {
     }
     let bytes = b.map(|c| (linear_to_srgb(c / m).clamp(0.0, 1.0) * 255.0).round() as u32);
     let lin = bytes.map(|v| srgb_to_linear(v as f64 / 255.0));
-    let y = |c: [f64; 3]| (0..3).map(|k| REC709_LUMINANCE[k] * c[k]).sum::<f64>();
-    (bytes[0] << 16 | bytes[1] << 8 | bytes[2], lin, y(b) / y(lin))
+    (bytes[0] << 16 | bytes[1] << 8 | bytes[2], lin, luminance_f64(b) / luminance_f64(lin))
 }
 
 /// The scene JSON (one light, target or probe a line).

@@ -8,7 +8,13 @@ pub const REC709_LUMINANCE: [f64; 3] = [0.2126, 0.7152, 0.0722];
 /// Rec. 709 luminance of a linear RGB triple.
 #[inline]
 pub fn luminance(rgb: [f32; 3]) -> f64 {
-    REC709_LUMINANCE[0] * rgb[0] as f64 + REC709_LUMINANCE[1] * rgb[1] as f64 + REC709_LUMINANCE[2] * rgb[2] as f64
+    luminance_f64([rgb[0] as f64, rgb[1] as f64, rgb[2] as f64])
+}
+
+/// Rec. 709 luminance of a linear RGB triple of `f64` (a sum of pixels, a light's weight).
+#[inline]
+pub fn luminance_f64(rgb: [f64; 3]) -> f64 {
+    REC709_LUMINANCE[0] * rgb[0] + REC709_LUMINANCE[1] * rgb[1] + REC709_LUMINANCE[2] * rgb[2]
 }
 
 /// A linear RGB image of `f32`, row-major, pixel `(x, y)` at `data[y * width + x]`, row 0 at the top.

@@ -8,7 +8,7 @@
 use crate::envmap::EnvMap;
 use crate::export::frame::THREEJS;
 use crate::export::Selection;
-use crate::image::REC709_LUMINANCE;
+use crate::image::luminance_f64;
 use crate::rule::Residual;
 use crate::sphere::uv_from_direction;
 use crate::sphere::sh2::{self, Sh2Rgb, IRRADIANCE_WINDOW};
@@ -26,15 +26,11 @@ pub const DISPLAY_GROUND: f64 = 0.3;
 /// The most shadowed lights the page offers (the slider's top; the rest stay in the probe).
 pub const MAX_SHADOWED: usize = 16;
 
-fn luminance(c: [f64; 3]) -> f64 {
-    (0..3).map(|k| REC709_LUMINANCE[k] * c[k]).sum()
-}
-
 /// The lights of `sel` in the order the page takes them: heaviest luminance first (ties in
 /// rule order). The page's `k` lights are the first `k` of this order.
 pub fn page_order(sel: &Selection) -> Vec<usize> {
     let mut order: Vec<usize> = (0..sel.lights.len()).collect();
-    order.sort_by(|&a, &b| luminance(sel.lights[b].weight_rgb).total_cmp(&luminance(sel.lights[a].weight_rgb)));
+    order.sort_by(|&a, &b| luminance_f64(sel.lights[b].weight_rgb).total_cmp(&luminance_f64(sel.lights[a].weight_rgb)));
     order
 }
 
@@ -60,7 +56,7 @@ fn sh_json(c: &Sh2Rgb) -> Value {
 /// `map_png`: the tone-mapped map's file name, its size and exposure in stops.
 pub fn view_data(map: &EnvMap, sel: &Selection, rule_label: &str, map_png: (&str, usize, usize, f32), generator: &str) -> Value {
     let order = page_order(sel);
-    let total_y = luminance(sel.total_rgb);
+    let total_y = luminance_f64(sel.total_rgb);
     let lights: Vec<Value> = order
         .iter()
         .map(|&i| {
@@ -71,7 +67,7 @@ pub fn view_data(map: &EnvMap, sel: &Selection, rule_label: &str, map_png: (&str
                 "direction_canonical": l.direction.to_array(),
                 "direction_threejs": THREEJS.to_tool(l.direction).to_array(),
                 "weight_rgb": l.weight_rgb,
-                "share": if total_y > 0.0 { luminance(l.weight_rgb) / total_y } else { 0.0 },
+                "share": if total_y > 0.0 { luminance_f64(l.weight_rgb) / total_y } else { 0.0 },
                 "u": u, "v": v,
             })
         })
@@ -82,8 +78,8 @@ pub fn view_data(map: &EnvMap, sel: &Selection, rule_label: &str, map_png: (&str
     let e_up = irradiance_all_lights(sel, Vec3::Y);
     // A map that barely lights the ground (lit from below) is exposed for the mean irradiance
     // over all orientations, ∫ L dω / 4, instead.
-    let quarter = luminance(sel.total_rgb) / 4.0;
-    let e_ref = if luminance(e_up) >= 0.05 * quarter { luminance(e_up) } else { quarter };
+    let quarter = luminance_f64(sel.total_rgb) / 4.0;
+    let e_ref = if luminance_f64(e_up) >= 0.05 * quarter { luminance_f64(e_up) } else { quarter };
     let exposure = DISPLAY_GROUND / (ALBEDO * e_ref / std::f64::consts::PI).max(f64::MIN_POSITIVE);
     let k_max = sel.lights.len().min(MAX_SHADOWED);
     json!({
