@@ -68,8 +68,8 @@ struct Cell {
 
 /// The entries `entries[start..end]` of one cell in one image row, with `Σ Y Ω` of the
 /// cell's rows before it (`before`) and of its own (`mass`), and its entry of the guide table
-/// of its cell's rows ([`invert`]).
-#[derive(Clone, Copy, Debug)]
+/// of its cell's rows ([`invert_from`]).
+#[derive(Clone, Copy, Debug, Default)]
 struct Segment {
     start: u32,
     end: u32,
@@ -174,20 +174,22 @@ impl<'a> StratifiedLighting<'a> {
     }
 
     /// The sample of one cell for the uniform numbers `u`: direction (world frame) and
-    /// weight `L / p`, or `None` off the sphere.
-    #[inline]
+    /// weight `L / p`, or `None` off the sphere. [`DirectLighting::samples`] takes the same
+    /// four steps for many cells at once.
+    #[cfg(test)]
     fn sample_cell(&self, t: &CellTable, c: &Cell, u: [f64; 4]) -> Option<LightSample> {
-        // The row by u₀ (the CDF of the cell's rows), the pixel in it by u₁ (the row's CDF):
-        // stratified points stay stratified in the cell's two dimensions.
-        let (s0, s1) = (c.first_segment as usize, c.end_segment as usize);
-        let segs = &t.segments[s0..s1];
-        let g = segs[invert(segs.len(), |i| segs[i].before + segs[i].mass, |j| segs[j].guide, c.mass, u[0])];
-        let es = &t.entries[g.start as usize..g.end as usize];
-        let pix = es[invert(es.len(), |i| es[i].cdf, |j| es[j].guide, g.mass, u[1])].pixel as usize;
-        let u = [u[2], u[3]];
+        let d = Draw::start(t, c, Draw::row_guess(t, c, u[0]), [u[0], u[1]]);
+        let guess = d.guess(t);
+        let pixel = d.pixel(t, guess);
+        self.point_in_pixel(c, pixel, self.map.image.data[pixel], [u[2], u[3]])
+    }
+
+    /// Step 5 of a draw: a point in pixel `pix` of cell `c`, of radiance `rgb`, by `u`, its
+    /// direction (world frame) and weight `L / p`; `None` off the sphere.
+    #[inline]
+    fn point_in_pixel(&self, c: &Cell, pix: usize, rgb: [f32; 3], u: [f64; 2]) -> Option<LightSample> {
         let (w, h) = (self.map.width(), self.map.height());
         let (x, y) = (pix % w, pix / w);
-        let rgb = self.map.image.data[pix];
         let y_k = luminance(rgb);
         let (dir_env, scale) = if let Some(&(c0, c1)) = self.rows.get(y) {
             // Uniform in solid angle over the pixel: p = Y_k / M_i.
@@ -205,6 +207,51 @@ impl<'a> StratifiedLighting<'a> {
             (d, j * c.mass / (y_k * self.map.pixel_solid_angle_sr(x, y)))
         };
         Some(LightSample { direction: self.map.world_from_env.apply(dir_env), weight_rgb: rgb.map(|v| v as f64 * scale) })
+    }
+}
+
+/// A draw in one cell between its steps: the row chosen, the number that picks the pixel in
+/// it. The steps are split so that [`DirectLighting::samples`] can take each for all cells
+/// before the next: the table reads of different cells, far apart in memory, then overlap
+/// instead of waiting on each other (as [`PiecewiseConstant2D::sample_many`] does for
+/// rqmc).
+///
+/// [`PiecewiseConstant2D::sample_many`]: crate::render::sampling::distribution::PiecewiseConstant2D::sample_many
+#[derive(Clone, Copy, Debug, Default)]
+struct Draw {
+    /// The chosen row's segment.
+    segment: Segment,
+    /// The number that picks the pixel in the row, `u₁`.
+    u: f64,
+}
+
+impl Draw {
+    /// Step 1: the guide-table entry of cell `c`'s rows for `u₀`.
+    #[inline]
+    fn row_guess(t: &CellTable, c: &Cell, u0: f64) -> usize {
+        let segs = &t.segments[c.first_segment as usize..c.end_segment as usize];
+        guess(segs.len(), u0, |j| segs[j].guide)
+    }
+    /// Step 2: the row by `u₀` (the CDF of the cell's rows), from its guide's entry
+    /// `row_guess`; the pixel in it by `u₁` (the row's CDF) follows, so stratified points
+    /// stay stratified in the cell's two dimensions.
+    #[inline]
+    fn start(t: &CellTable, c: &Cell, row_guess: usize, u: [f64; 2]) -> Draw {
+        let segs = &t.segments[c.first_segment as usize..c.end_segment as usize];
+        let segment = segs[invert_from(segs.len(), |i| segs[i].before + segs[i].mass, row_guess, c.mass, u[0])];
+        Draw { segment, u: u[1] }
+    }
+    /// Step 3: the row's guide-table entry for `u₁` (one read of the table).
+    #[inline]
+    fn guess(&self, t: &CellTable) -> usize {
+        let es = &t.entries[self.segment.start as usize..self.segment.end as usize];
+        guess(es.len(), self.u, |j| es[j].guide)
+    }
+    /// Step 4: the pixel, by the inversion from the guide's entry `guess`.
+    #[inline]
+    fn pixel(&self, t: &CellTable, guess: usize) -> usize {
+        let es = &t.entries[self.segment.start as usize..self.segment.end as usize];
+        es[invert_from(es.len(), |i| es[i].cdf, guess, self.segment.mass, self.u)].pixel as usize
     }
 }
 
@@ -231,10 +278,21 @@ fn turned((s0, c0): (f64, f64), delta: f64) -> (f64, f64) {
 /// stratified. `guide(j)` (from [`guide_table`]) is the answer for `u = j/n`, so the scan
 /// from it is short (Chen & Asau 1974's guide table); it is corrected both ways, so the
 /// result is the binary search's whatever the rounding.
-#[inline]
+#[cfg(test)]
 fn invert(n: usize, cdf: impl Fn(usize) -> f64, guide: impl Fn(usize) -> u32, total: f64, u: f64) -> usize {
+    invert_from(n, cdf, guess(n, u, guide), total, u)
+}
+
+/// The guide table's entry for `u` among `n` entries: where [`invert_from`] starts.
+#[inline]
+fn guess(n: usize, u: f64, guide: impl Fn(usize) -> u32) -> usize {
+    guide(((u * n as f64) as usize).min(n - 1)) as usize
+}
+
+/// [`invert`] from the guide's entry `k` ([`guess`]).
+#[inline]
+fn invert_from(n: usize, cdf: impl Fn(usize) -> f64, mut k: usize, total: f64, u: f64) -> usize {
     let target = u * total;
-    let mut k = guide(((u * n as f64) as usize).min(n - 1)) as usize;
     while k > 0 && cdf(k - 1) > target {
         k -= 1;
     }
@@ -336,11 +394,35 @@ impl DirectLighting for StratifiedLighting<'_> {
         let base = hash_combine(hash_combine(hash_combine(point.seed as u32, (point.seed >> 32) as u32), point.pixel_key()), rule as u32);
         let index = (point.eye_index / m) as u32;
         let reversed = [sobol_reversed_u32(index, 0), sobol_reversed_u32(index, 1), sobol_reversed_u32(index, 2), sobol_reversed_u32(index, 3)];
-        for (i, c) in t.cells.iter().enumerate() {
-            // = OwenSobol::new(hash_combine(base, i)).point::<4>(index).
-            let u = owen_point_from_reversed(&reversed, hash_combine(base, i as u32));
-            if let Some(s) = self.sample_cell(t, c, u) {
-                out.push(s);
+        // The cells in chunks, each step of a draw for the whole chunk before the next
+        // ([`Draw`]): the reads of the cells' tables overlap.
+        const CHUNK: usize = 32;
+        let mut draws = [Draw::default(); CHUNK];
+        let mut us = [[0.0f64; 4]; CHUNK];
+        let mut found = [0usize; CHUNK];
+        let mut radiance = [[0.0f32; 3]; CHUNK];
+        for (chunk, cells) in t.cells.chunks(CHUNK).enumerate() {
+            for (k, c) in cells.iter().enumerate() {
+                // = OwenSobol::new(hash_combine(base, i)).point::<4>(index).
+                us[k] = owen_point_from_reversed(&reversed, hash_combine(base, (chunk * CHUNK + k) as u32));
+                found[k] = Draw::row_guess(t, c, us[k][0]);
+            }
+            for (k, c) in cells.iter().enumerate() {
+                draws[k] = Draw::start(t, c, found[k], [us[k][0], us[k][1]]);
+            }
+            for (f, d) in found.iter_mut().zip(&draws[..cells.len()]) {
+                *f = d.guess(t);
+            }
+            for (f, d) in found.iter_mut().zip(&draws[..cells.len()]) {
+                *f = d.pixel(t, *f);
+            }
+            for (l, &f) in radiance.iter_mut().zip(&found[..cells.len()]) {
+                *l = self.map.image.data[f];
+            }
+            for (k, c) in cells.iter().enumerate() {
+                if let Some(s) = self.point_in_pixel(c, found[k], radiance[k], [us[k][2], us[k][3]]) {
+                    out.push(s);
+                }
             }
         }
         out
@@ -428,6 +510,36 @@ mod tests {
                     }
                     let b = rules.rules[j].lights[l].weight_rgb[1];
                     assert!((mean - b).abs() < 0.05 * b + 1e-12, "{method:?}: mean weight {mean} vs B = {b}");
+                }
+            }
+        }
+    }
+
+    /// The staged draws of [`DirectLighting::samples`] (each step for a chunk of cells
+    /// before the next) are the one-at-a-time draws of [`StratifiedLighting::sample_cell`],
+    /// bit for bit, with more cells than one chunk holds, on a lat-long and a cross map.
+    #[test]
+    fn staged_draws_are_the_single_draws() {
+        let cross = crate::envmap::convert(&map(64), Projection::HorizontalCross, 64).unwrap();
+        for m in [map(64), cross] {
+            let rules = build(&m, &BuildParams { n: 70, method: Method::Incremental, ..Default::default() }, None).unwrap().rules;
+            let st = StratifiedLighting::new(&m, &rules).unwrap();
+            let t = &st.tables[0];
+            assert!(t.cells.len() > 64, "{} cells: fewer than two chunks", t.cells.len());
+            for (pixel_index, eye_index, seed) in [(0u64, 0usize, 1u64), (12345, 3, 7), (u64::MAX - 5, 17, 1 << 40)] {
+                let point = ShadingPoint { position: Vec3::new(0.0, 0.0, 0.0), normal: Vec3::new(0.0, 1.0, 0.0), pixel_index, eye_index, seed };
+                let mut out = Vec::new();
+                let staged = st.samples(&point, &mut Pcg32::new(1, 1), &mut out).to_vec();
+                let base = hash_combine(hash_combine(hash_combine(seed as u32, (seed >> 32) as u32), point.pixel_key()), 0);
+                let single: Vec<LightSample> = t
+                    .cells
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(i, c)| st.sample_cell(t, c, crate::render::sampling::OwenSobol::new(hash_combine(base, i as u32)).point::<4>(eye_index as u32)))
+                    .collect();
+                assert_eq!(staged.len(), single.len());
+                for (a, b) in staged.iter().zip(&single) {
+                    assert_eq!((a.direction, a.weight_rgb), (b.direction, b.weight_rgb));
                 }
             }
         }
