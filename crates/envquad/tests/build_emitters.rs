@@ -4,7 +4,7 @@
 mod common;
 
 use envquad::construct::balanced::rule_pixel_owners;
-use envquad::construct::emitters::find_emitters;
+use envquad::construct::emitters::{find_emitters, Separation};
 use envquad::construct::{build, BuildParams, Method, Norm, PixelField};
 use envquad::envmap::{EnvMap, Projection};
 use envquad::image::RgbImage;
@@ -55,8 +55,12 @@ fn a_disc_sun_is_separated_exactly() {
         }
     }
     let dir = dir.normalized();
-    for n in [8, 32, 64] {
-        let ems = find_emitters(&map, n, Norm::Luminance);
+    // At N = 64 the disc holds so many shares that an equal-energy rule spreads lights over
+    // it (its radius times √shares is above half a cell's radius); a budget still takes it.
+    let at_64 = |s| find_emitters(&map, 64, Norm::Luminance, s).len();
+    assert_eq!((at_64(Separation::EqualEnergy), at_64(Separation::Budget)), (0, 1));
+    for n in [8, 32] {
+        let ems = find_emitters(&map, n, Norm::Luminance, Separation::EqualEnergy);
         assert_eq!(ems.len(), 1, "N = {n}: {} emitters", ems.len());
         let out = build(&map, &balanced(n), None).unwrap();
         let l = &out.rules.rules[0].lights[0];

@@ -12,10 +12,24 @@
 //! - a candidate is **separated** when (a) its energy `∫‖L‖dω` is at least the share of one
 //!   light of what is left, `R/(N − E)` after `E` separated ones (it would dominate a cell
 //!   anyway), taken in order of decreasing energy, and (b) it is compact against a cell of
-//!   area `4π/N`: its angular radius (the largest angle from its centroid to one of its
+//!   area `4π/N`: its angular radius `r` (the largest angle from its centroid to one of its
 //!   pixel centres) is at most [`EMITTER_COMPACTNESS`] times that cell's radius
-//!   `acos(1 − 2/N)`; and (c) what is left can still take the `N − E` remaining lights (one
-//!   lit pixel each, and at least one light when anything is lit).
+//!   `acos(1 − 2/N)` — for a rule of equal-energy lights ([`Separation::EqualEnergy`]) `r √s`
+//!   is, `s ≥ 1` the shares the emitter holds (its energy over the share of (a)); and (c)
+//!   what is left can still take the `N − E` remaining lights (one lit pixel each, and at
+//!   least one light when anything is lit).
+//!
+//! Why `√s` for equal-energy rules: one light for an emitter of `s` shares replaces the `s`
+//! lights the rule would spread over it, and the shadowed renders (`envquad bench --quality`
+//! on the 12 shared maps, K = 4 … 256, docs/results/shadowed.md) say the radius alone lets
+//! too large an emitter through: studio_small_03's softbox (6.6°, 72% of the energy) as one
+//! light of a balanced rule at K = 64 gave 6.0× the best peer's RMSE (1.8× with `√s`; 9.3×
+//! → 1.1× for quad-stratified on those cells), and the sun of immenstadter_horn or
+//! rooitou_park as one light of 256 left quad-stratified's draw in that cell at 3.4× and 2.0×
+//! (0.84×, 0.77× with `√s`); no (map, K) got worse. A budget keeps the radius alone: there the
+//! softbox as one shadowed light is what the engine needs (studio_small_03 at K = 2 and 4:
+//! relative RMSE 0.043 and 0.030 against 0.162 and 0.123 with `√s`,
+//! `envquad bench --quality --realtime`).
 //!
 //! Each emitter's light sits at its exact ‖L‖-weighted centroid (normalized `Σ ‖L‖ dω x`
 //! over its pixels, exact solid angles), with weight exactly its `Σ L dω`, its own solid
@@ -178,8 +192,20 @@ fn components(w: usize, latlong: bool, rows: &[Vec<[u32; 2]>]) -> Vec<Vec<[u32; 
     out
 }
 
+/// What emitters are separated for: it sets the compactness test (b) of the module doc.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Separation {
+    /// A rule of equal-energy lights (the balanced method): an emitter of `s` shares takes
+    /// the place of the `s` lights the rule would spread over it, so its radius counts
+    /// `√s` times.
+    EqualEnergy,
+    /// A light budget for a real-time engine ([`crate::construct::budget`]): its radius
+    /// alone, as a shadowed light that takes the emitter whole is what a small budget is for.
+    Budget,
+}
+
 /// The emitters of `map` to separate for a rule of `n` lights (see the module doc).
-pub fn find_emitters(map: &EnvMap, n: usize, norm: Norm) -> Vec<Emitter> {
+pub fn find_emitters(map: &EnvMap, n: usize, norm: Norm, separation: Separation) -> Vec<Emitter> {
     let (w, h) = (map.width(), map.height());
     let data = &map.image.data;
     let geo = PixelGeometry::new(map);
@@ -242,7 +268,12 @@ pub fn find_emitters(map: &EnvMap, n: usize, norm: Norm) -> Vec<Emitter> {
     let mut out = Vec::new();
     for c in cands {
         let e = out.len();
-        if e >= n || c.mass < rest_mass / (n - e) as f64 || c.radius_deg.to_radians() > max_radius {
+        let share = rest_mass / (n - e) as f64;
+        let radius = match separation {
+            Separation::Budget => c.radius_deg.to_radians(),
+            Separation::EqualEnergy => c.radius_deg.to_radians() * (c.mass / share).sqrt(),
+        };
+        if e >= n || c.mass < share || radius > max_radius {
             continue;
         }
         let (mass_after, lit_after) = (rest_mass - c.mass, rest_lit - c.lit_pixels);

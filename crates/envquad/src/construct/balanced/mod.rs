@@ -39,7 +39,7 @@
 
 pub mod exchange;
 
-use crate::construct::emitters::{cell_radius_rad, find_emitters, heavy_pixels, without_emitters, Emitter};
+use crate::construct::emitters::{cell_radius_rad, find_emitters, heavy_pixels, without_emitters, Emitter, Separation};
 use crate::construct::output::{cone_angles_deg, method_of, source_of, weight_stats};
 use crate::construct::power::{equal_share, pixel_owners, solve_offsets, solve_offsets_halving, PowerCells, PowerSites};
 use crate::construct::voronoi::pyramid::{Moments, PixelField};
@@ -251,7 +251,7 @@ pub(crate) fn build_balanced(map: &EnvMap, p: &BuildParams) -> Result<BuildOutpu
         }
     }
     check_counts(map, p, total_mass, lit)?;
-    let mut emitters = find_emitters(map, p.n, p.norm);
+    let mut emitters = find_emitters(map, p.n, p.norm, Separation::EqualEnergy);
     let compact_emitters = emitters.len();
     let mut rest_map = (!emitters.is_empty()).then(|| without_emitters(map, &emitters));
     let heavy = heavy_pixels(rest_map.as_ref().unwrap_or(map), p.n - emitters.len(), p.norm, SINGLE_PIXEL_FRACTION);
@@ -334,7 +334,7 @@ pub(crate) fn build_balanced(map: &EnvMap, p: &BuildParams) -> Result<BuildOutpu
     }
     stats.extend(s);
     stats.insert("emitters".into(), json!(compact_emitters));
-    stats.insert("emitter_energy_fraction".into(), json!(emitters[..compact_emitters].iter().map(|e| e.mass).sum::<f64>() / total_mass));
+    stats.insert("emitter_energy_fraction".into(), json!(emitters[..compact_emitters].iter().fold(0.0, |s, e| s + e.mass) / total_mass));
     stats.insert("single_pixel_cells".into(), json!(emitters.len() - compact_emitters));
     stats.insert("single_pixel_energy_fraction".into(), json!(emitters[compact_emitters..].iter().fold(0.0, |s, e| s + e.mass) / total_mass));
     stats.insert("power_max_weight_ratio".into(), json!(worst_power_ratio));

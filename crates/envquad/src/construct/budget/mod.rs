@@ -28,7 +28,7 @@ pub mod baselines;
 pub mod cells;
 pub mod residual;
 
-use crate::construct::emitters::{find_emitters, take_out, without_emitters, Emitter};
+use crate::construct::emitters::{find_emitters, take_out, without_emitters, Emitter, Separation};
 use crate::construct::{BuildParams, Norm};
 use crate::envmap::EnvMap;
 use crate::error::{Error, Result};
@@ -146,7 +146,7 @@ fn run(map: &EnvMap, p: &BudgetParams) -> Result<BudgetOutput> {
     let probe = BuildParams { n: 1, norm: p.norm, ..Default::default() };
     crate::construct::check_counts(map, &probe, p.norm.of(total_rgb), u64::from(total_rgb.iter().any(|&t| t > 0.0)))?;
     let f = p.cells_per_light.unwrap_or_else(|| cells_per_light_for(p.k));
-    let mut emitters = find_emitters(map, p.k.saturating_mul(f), p.norm);
+    let mut emitters = find_emitters(map, p.k.saturating_mul(f), p.norm, Separation::Budget);
     emitters.truncate(p.k);
     let rest = without_emitters(map, &emitters);
     let wanted = p.k - emitters.len();

@@ -174,8 +174,8 @@ impl<'a> StratifiedLighting<'a> {
     }
 
     /// The sample of one cell for the uniform numbers `u`: direction (world frame) and
-    /// weight `L / p`, or `None` off the sphere. [`DirectLighting::samples`] takes the same
-    /// four steps for many cells at once.
+    /// weight `L / p`, or `None` off the sphere, by the five steps of [`Draw`], which
+    /// [`DirectLighting::samples`] takes for many cells at once.
     #[cfg(test)]
     fn sample_cell(&self, t: &CellTable, c: &Cell, u: [f64; 4]) -> Option<LightSample> {
         let d = Draw::start(t, c, Draw::row_guess(t, c, u[0]), [u[0], u[1]]);
