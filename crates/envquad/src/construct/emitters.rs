@@ -268,12 +268,15 @@ pub fn find_emitters(map: &EnvMap, n: usize, norm: Norm, separation: Separation)
     let mut out = Vec::new();
     for c in cands {
         let e = out.len();
+        if e >= n {
+            break;
+        }
         let share = rest_mass / (n - e) as f64;
         let radius = match separation {
             Separation::Budget => c.radius_deg.to_radians(),
             Separation::EqualEnergy => c.radius_deg.to_radians() * (c.mass / share).sqrt(),
         };
-        if e >= n || c.mass < share || radius > max_radius {
+        if c.mass < share || radius > max_radius {
             continue;
         }
         let (mass_after, lit_after) = (rest_mass - c.mass, rest_lit - c.lit_pixels);

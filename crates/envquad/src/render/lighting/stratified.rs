@@ -384,6 +384,12 @@ fn table(owners: Vec<u32>, mass: &[f64], lights: usize, w: usize) -> CellTable {
     CellTable { entries, segments, cells, cell_of_light, owners }
 }
 
+/// The scramble of the eye rays of `point`'s pixel that use separate rule `rule`: cell `i`'s
+/// points are those of `OwenSobol::new(hash_combine(base, i))`.
+fn scramble_base(point: &ShadingPoint, rule: usize) -> u32 {
+    hash_combine(hash_combine(hash_combine(point.seed as u32, (point.seed >> 32) as u32), point.pixel_key()), rule as u32)
+}
+
 impl DirectLighting for StratifiedLighting<'_> {
     fn samples<'s>(&'s self, point: &ShadingPoint, _rng: &mut Pcg32, out: &'s mut Vec<LightSample>) -> &'s [LightSample] {
         let m = self.tables.len();
@@ -391,11 +397,13 @@ impl DirectLighting for StratifiedLighting<'_> {
         let t = &self.tables[rule];
         // Per cell, the eye rays of a pixel that use this rule draw the successive points of
         // one Owen-scrambled Sobol sequence, scrambled per (render seed, pixel, rule, cell).
-        let base = hash_combine(hash_combine(hash_combine(point.seed as u32, (point.seed >> 32) as u32), point.pixel_key()), rule as u32);
+        let base = scramble_base(point, rule);
         let index = (point.eye_index / m) as u32;
         let reversed = [sobol_reversed_u32(index, 0), sobol_reversed_u32(index, 1), sobol_reversed_u32(index, 2), sobol_reversed_u32(index, 3)];
         // The cells in chunks, each step of a draw for the whole chunk before the next
-        // ([`Draw`]): the reads of the cells' tables overlap.
+        // ([`Draw`]): the reads of the cells' tables overlap. Folding the row guide into the
+        // row step and the radiance read into the last one costs 15–25% of the render
+        // (venice_sunset, 320×240, one thread: 7.2–8.1 s against 6.0–6.4 s).
         const CHUNK: usize = 32;
         let mut draws = [Draw::default(); CHUNK];
         let mut us = [[0.0f64; 4]; CHUNK];
@@ -530,7 +538,7 @@ mod tests {
                 let point = ShadingPoint { position: Vec3::new(0.0, 0.0, 0.0), normal: Vec3::new(0.0, 1.0, 0.0), pixel_index, eye_index, seed };
                 let mut out = Vec::new();
                 let staged = st.samples(&point, &mut Pcg32::new(1, 1), &mut out).to_vec();
-                let base = hash_combine(hash_combine(hash_combine(seed as u32, (seed >> 32) as u32), point.pixel_key()), 0);
+                let base = scramble_base(&point, 0);
                 let single: Vec<LightSample> = t
                     .cells
                     .iter()
